@@ -1,0 +1,39 @@
+"""vibrobed: soft-sphere (DEM) simulation of vertically vibrated granular beds.
+
+The model and protocol of S. Luding et al., Phys. Rev. E 50, R1762 (1994): disks in a
+box shaken as z0(t) = A0 sin(ω t), linear spring–dashpot contacts with viscous
+tangential friction, a fifth-order Gear predictor–corrector, Taguchi's convection
+strength J and the detachment ratio σ.
+
+Typical use::
+
+    import vibrobed
+    result = vibrobed.run(vibrobed.RunConfig(contact_time=0.1, periods=40))
+    print(result["J"], result["sigma"])
+"""
+
+__version__ = "0.1.0"
+
+from .config import ConfigError, RunConfig, from_mapping, read_toml  # noqa: E402
+from .container import Container  # noqa: E402
+from .observables import FluxField, detachment_ratio  # noqa: E402
+from .params import ContactParameters  # noqa: E402
+from .protocol import run  # noqa: E402
+from .results import Result  # noqa: E402
+from .simulation import Simulation, SimulationError  # noqa: E402
+
+__all__ = [
+    "ConfigError",
+    "ContactParameters",
+    "Container",
+    "FluxField",
+    "Result",
+    "RunConfig",
+    "Simulation",
+    "SimulationError",
+    "__version__",
+    "detachment_ratio",
+    "from_mapping",
+    "read_toml",
+    "run",
+]

@@ -1,0 +1,279 @@
+"""The protocol of one run (SPEC §6): prepare, settle, shake, measure.
+
+1. Place N grains without overlap (seeded) and let them settle at rest in the still
+   container; h_cm0 is then the centre-of-mass height above the bottom.
+2. Start z0(t) = A0 sin(ω t) at phase 0 and discard ``transient`` periods.
+3. Measure over ``periods`` periods: the flux field sampled every T/k (default
+   stroboscopically at phase 0), time averages of h_cm and ⟨v²⟩ over every step,
+   the displacement map over ``displacement_periods`` periods, and time series.
+
+The time step is t_c/dt_fraction rounded down so that one period is a whole number
+of steps (a multiple of the sampling counts), so samples fall exactly on their phase.
+A run is fully determined by its config (which holds the seed). With a ``run_dir`` it
+writes a checkpoint every ``checkpoint_every`` periods (atomically) and can resume
+from it bit-identically.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .config import RunConfig
+from .container import Container
+from .observables import FluxField, detachment_ratio
+from .params import ContactParameters
+from .results import Result, atomic_savez
+from .simulation import Simulation
+from .state import place_grains, settle
+
+CHECKPOINT = "checkpoint.npz"
+N_BLOCKS = 6
+
+
+def steps_per_period(config: RunConfig) -> int:
+    """Steps in one period: ceil(T / (t_c/dt_fraction)), rounded up to a multiple of the samplings."""
+    period = 2.0 * math.pi / config.omega
+    m = math.lcm(config.series_per_period, config.flux_samples_per_period)
+    base = math.ceil(period / (config.contact_time / config.dt_fraction) - 1e-9)
+    return m * math.ceil(base / m)
+
+
+def contact_parameters(config: RunConfig) -> ContactParameters:
+    return ContactParameters.from_restitution(
+        config.restitution, config.contact_time, config.wall_factor, config.tangential_ratio
+    )
+
+
+class Runner:
+    """The state of a run in progress; ``run()`` drives it to the end."""
+
+    def __init__(self, config: RunConfig, progress: Callable[[str, float, float], None] | None = None):
+        self.config = config
+        self.progress = progress
+        c = config
+        self.contact = contact_parameters(c)
+        self.width = c.box_width
+        self.d0 = c.diameter
+        self.shaken = Container.from_alpha(self.width, c.amplitude, c.alpha, c.gravity)
+        self.nper = steps_per_period(c)
+        self.dt = self.shaken.period / self.nper
+        self.chunk = self.nper // c.series_per_period
+        self.flux_every = c.series_per_period // c.flux_samples_per_period  # in chunks
+        self.n_blocks = min(N_BLOCKS, c.periods)
+        self.flux = FluxField(self.width, c.cell_size * self.d0)
+        self.block_flux = [FluxField(self.width, c.cell_size * self.d0) for _ in range(self.n_blocks)]
+        self.period = 0  # periods completed since shaking began
+        self.series: dict[str, list] = {k: [] for k in ("t", "h_cm", "kinetic_energy", "contacts", "z0")}
+        self.frames: dict[str, list] = {k: [] for k in ("t", "positions", "velocities", "z0")}
+        self.block_sums: list[np.ndarray] = []
+        self.map_start: np.ndarray | None = None
+        self.map_end: np.ndarray | None = None
+        self.prev_flux_pos: np.ndarray | None = None
+        self.shake_seconds = 0.0
+        self.shake_steps = 0
+        self.settle_seconds = 0.0
+        self.sim: Simulation | None = None
+
+    # -- preparation ----------------------------------------------------------------
+    def prepare(self) -> None:
+        c = self.config
+        pos = place_grains(c.n_grains, self.width, self.d0, c.seed)
+        sim = Simulation(
+            pos, contact=self.contact, container=Container(self.width), dt=c.contact_time / c.dt_fraction,
+            diameter=self.d0, gravity=c.gravity, integrator=c.integrator, clip_normal=c.clip_normal,
+            skin=c.skin * self.d0,
+        )
+        t0 = time.perf_counter()
+        cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
+        self.settled, self.settle_time = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+        self.settle_seconds = time.perf_counter() - t0
+        self.h_cm0 = sim.mean_height()
+        self.rest_positions = sim.positions
+        sim.set_dt(self.dt)
+        sim.set_container(self.shaken, step=0)
+        sim.reset_averages()
+        self.sim = sim
+
+    # -- shaking --------------------------------------------------------------------
+    def _measuring(self) -> bool:
+        return self.period >= self.config.transient
+
+    def advance_period(self) -> None:
+        c = self.config
+        sim = self.sim
+        p_meas = self.period - c.transient  # index of this period in the measurement (<0: transient)
+        if p_meas == 0:
+            sim.reset_averages()
+            self.map_start = self._flux_positions()
+            self.prev_flux_pos = self.map_start
+        t0 = time.perf_counter()
+        for k in range(c.series_per_period):
+            stats = sim.advance(self.chunk)
+            self.series["t"].append(sim.time)
+            self.series["h_cm"].append(sim.mean_height())
+            self.series["kinetic_energy"].append(sim.kinetic_energy())
+            self.series["contacts"].append(stats.contacts)
+            self.series["z0"].append(self.shaken.z0(sim.time))
+            n_series = len(self.series["t"])
+            if c.trajectory_every and n_series % c.trajectory_every == 0:
+                self.frames["t"].append(sim.time)
+                self.frames["positions"].append(sim.positions)
+                self.frames["velocities"].append(sim.velocities)
+                self.frames["z0"].append(self.shaken.z0(sim.time))
+            if p_meas >= 0 and (k + 1) % self.flux_every == 0:
+                new = self._flux_positions()
+                self.flux.update(self.prev_flux_pos, new)
+                self.block_flux[p_meas * self.n_blocks // c.periods].update(self.prev_flux_pos, new)
+                self.prev_flux_pos = new
+        self.shake_seconds += time.perf_counter() - t0
+        self.shake_steps += self.nper
+        self.period += 1
+        if p_meas >= 0:
+            if p_meas + 1 == c.displacement_periods:
+                self.map_end = sim.positions
+            if (p_meas + 1) * self.n_blocks // c.periods != p_meas * self.n_blocks // c.periods:
+                self.block_sums.append(sim.obs[:3].copy())  # cumulative [steps, Σ⟨z⟩, Σ⟨v²⟩]
+
+    def _flux_positions(self) -> np.ndarray:
+        p = self.sim.positions if self.config.flux_frame == "container" else self.sim.lab_positions()
+        return p
+
+    @property
+    def total_periods(self) -> int:
+        return self.config.transient + self.config.periods
+
+    def done(self) -> bool:
+        return self.period >= self.total_periods
+
+    # -- checkpoints ------------------------------------------------------------------
+    def checkpoint(self, path: Path) -> None:
+        s = self.sim.get_state()
+        arrays = {
+            "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
+            "period": np.int64(self.period), "h_cm0": np.float64(self.h_cm0),
+            "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time),
+            "rest_positions": self.rest_positions,
+            "block_sums": np.array(self.block_sums).reshape(-1, 3),
+            "shake_seconds": np.float64(self.shake_seconds), "shake_steps": np.int64(self.shake_steps),
+            "settle_seconds": np.float64(self.settle_seconds), "config": np.str_(self.config.to_json()),
+        }
+        for name, ff in [("flux", self.flux)] + [(f"block{i}", b) for i, b in enumerate(self.block_flux)]:
+            st = ff.state()
+            arrays[f"{name}_sum"] = st["sum"]
+            arrays[f"{name}_sum_mm"] = st["sum_mm"]
+            arrays[f"{name}_n"] = np.array([st["samples"], st["crossings"]], dtype=np.int64)
+        for k, v in self.series.items():
+            arrays[f"series_{k}"] = np.array(v, dtype=np.float64)
+        if self.frames["t"]:
+            for k, v in self.frames.items():
+                arrays[f"frames_{k}"] = np.array(v, dtype=np.float64)
+        for name in ("map_start", "map_end", "prev_flux_pos"):
+            v = getattr(self, name)
+            if v is not None:
+                arrays[name] = v
+        atomic_savez(path, arrays)
+
+    def restore(self, path: Path) -> None:
+        with np.load(path, allow_pickle=False) as z:
+            d = {k: z[k] for k in z.files}
+        if str(d["config"]) != self.config.to_json():
+            raise ValueError(f"{path} belongs to another config")
+        c = self.config
+        sim = Simulation(
+            d["rest_positions"], contact=self.contact, container=self.shaken, dt=float(d["dt"]),
+            diameter=self.d0, gravity=c.gravity, integrator=c.integrator, clip_normal=c.clip_normal,
+            skin=c.skin * self.d0,
+        )
+        sim.set_state({"g": d["g"], "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]})
+        self.sim = sim
+        self.period = int(d["period"])
+        self.h_cm0 = float(d["h_cm0"])
+        self.settled = bool(d["settled"])
+        self.settle_time = float(d["settle_time"])
+        self.rest_positions = d["rest_positions"]
+        self.block_sums = list(d["block_sums"])
+        self.shake_seconds = float(d["shake_seconds"])
+        self.shake_steps = int(d["shake_steps"])
+        self.settle_seconds = float(d["settle_seconds"])
+        for name, ff in [("flux", self.flux)] + [(f"block{i}", b) for i, b in enumerate(self.block_flux)]:
+            n = d[f"{name}_n"]
+            ff.set_state({"sum": d[f"{name}_sum"], "sum_mm": d[f"{name}_sum_mm"], "samples": n[0], "crossings": n[1]})
+        self.series = {k: list(d[f"series_{k}"]) for k in self.series}
+        self.series["contacts"] = [int(v) for v in self.series["contacts"]]
+        if "frames_t" in d:
+            self.frames = {k: list(d[f"frames_{k}"]) for k in self.frames}
+        for name in ("map_start", "map_end", "prev_flux_pos"):
+            setattr(self, name, d.get(name))
+
+    # -- result -----------------------------------------------------------------------
+    def result(self) -> Result:
+        c = self.config
+        a = self.sim.averages()
+        h_cm = a["h_cm"]
+        v0 = math.sqrt(a["v2"])
+        v0_cm = math.sqrt(max(a["v2"] - a["vcm2"], 0.0))
+        cum = np.array(self.block_sums).reshape(-1, 3)
+        per_block = np.diff(np.vstack([np.zeros(3), cum]), axis=0)
+        n_b = per_block.shape[0]
+        bh = per_block[:, 1] / per_block[:, 0]
+        bv = np.sqrt(per_block[:, 2] / per_block[:, 0])
+        sig_b = [detachment_ratio(h, self.h_cm0, self.width, c.n_grains, self.d0, v, c.contact_time) for h, v in zip(bh, bv)]
+        j_blocks = [b.J for b in self.block_flux if b.samples]
+        scalars = {
+            "J": self.flux.J,
+            "J_mm": self.flux.J_mm,
+            "J_block_sem": float(np.std(j_blocks, ddof=1) / math.sqrt(len(j_blocks))) if len(j_blocks) > 1 else math.nan,
+            "sigma": detachment_ratio(h_cm, self.h_cm0, self.width, c.n_grains, self.d0, v0, c.contact_time),
+            "sigma_cm": detachment_ratio(h_cm, self.h_cm0, self.width, c.n_grains, self.d0, v0_cm, c.contact_time),
+            "sigma_block_sem": float(np.std(sig_b, ddof=1) / math.sqrt(n_b)) if n_b > 1 else math.nan,
+            "h_cm": h_cm,
+            "h_cm0": self.h_cm0,
+            "h_cm_block_sem": float(np.std(bh, ddof=1) / math.sqrt(n_b)) if n_b > 1 else math.nan,
+            "v0": v0,
+            "v0_cm": v0_cm,
+            "compacted": bool(h_cm < self.h_cm0),
+            "settled": bool(self.settled),
+            "settle_time": self.settle_time,
+            "flux_samples": self.flux.samples,
+            "flux_crossings": self.flux.crossings,
+        }
+        return Result.build(
+            config=c, contact=self.contact, scalars=scalars, runner=self, version=__version__,
+        )
+
+
+def run(
+    config: RunConfig,
+    *,
+    progress: Callable[[str, float, float], None] | None = None,
+    run_dir: str | Path | None = None,
+    resume: bool = False,
+) -> Result:
+    """Run the protocol for ``config`` and return its :class:`Result`.
+
+    ``progress(stage, done, total)`` is called after each period ("shake") and during
+    settling ("settle"). With ``run_dir`` a checkpoint is kept there; with ``resume``
+    the run continues from it.
+    """
+    t_start = time.perf_counter()
+    runner = Runner(config, progress)
+    ckpt = Path(run_dir) / CHECKPOINT if run_dir is not None else None
+    if resume and ckpt is not None and ckpt.exists():
+        runner.restore(ckpt)
+    else:
+        runner.prepare()
+    while not runner.done():
+        runner.advance_period()
+        if progress is not None:
+            progress("shake", runner.period, runner.total_periods)
+        if ckpt is not None and config.checkpoint_every and runner.period % config.checkpoint_every == 0 and not runner.done():
+            runner.checkpoint(ckpt)
+    result = runner.result()
+    result.set_wall_time(time.perf_counter() - t_start)
+    return result

@@ -1,0 +1,194 @@
+"""Results of a run: one xarray Dataset, written as netCDF beside a JSON summary.
+
+``DIR/result.nc`` holds the scalars (as attributes and in ``summary``), the flux
+field J̃ on its cell grid, the displacement map, the rest state, the time series,
+optionally the trajectory, and the full config and version as attributes.
+``DIR/summary.json`` holds the summary alone. Every file is written to a temporary
+name in the same directory and renamed into place, so a killed run never leaves a
+truncated file that reads as a finished result.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RESULT_FILE = "result.nc"
+SUMMARY_FILE = "summary.json"
+
+# keys of the summary, in print order (JSON output of ``vibrobed run``)
+SUMMARY_KEYS = (
+    "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
+    "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
+    "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
+    "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
+    "steps_per_s", "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
+    "integrator", "flux_frame", "flux_samples_per_period", "wall_time_s", "version",
+)
+
+
+def _atomic_target(path: Path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    return path, Path(tmp)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    path, tmp = _atomic_target(path)
+    try:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    path, tmp = _atomic_target(path)
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def atomic_to_netcdf(ds, path: Path) -> None:
+    path, tmp = _atomic_target(path)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    return v
+
+
+class Result:
+    """The outcome of one run: ``summary`` (dict) and ``dataset`` (xarray)."""
+
+    def __init__(self, dataset):
+        self.dataset = dataset
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        return json.loads(self.dataset.attrs["summary"])
+
+    @property
+    def config(self):
+        from .config import from_mapping
+
+        return from_mapping(json.loads(self.dataset.attrs["config"]))
+
+    def __getitem__(self, key: str) -> Any:
+        return self.summary[key]
+
+    @classmethod
+    def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
+        import xarray as xr
+
+        t_c, eps = contact.pair_contact()
+        t_w, e_w = contact.bottom_contact()
+        t_s, e_s = contact.side_wall_contact()
+        sim = runner.sim
+        summary = dict(scalars)
+        summary.update(
+            alpha=config.alpha, omega=config.omega, period=runner.shaken.period, amplitude=config.amplitude,
+            t_c=t_c, eps=eps, K_over_m0=contact.spring_per_mass, D_n=contact.normal_dissipation,
+            D_t=contact.tangential_dissipation, wall_factor=contact.wall_dissipation_factor,
+            t_c_wall=t_w, eps_wall=e_w, t_c_side_wall=t_s, eps_side_wall=e_s,
+            dt=sim.dt, steps_per_period=runner.nper, steps=runner.shake_steps,
+            steps_per_s=runner.shake_steps / runner.shake_seconds if runner.shake_seconds > 0 else math.nan,
+            settle_wall_s=runner.settle_seconds, periods=config.periods, transient=config.transient,
+            seed=config.seed, n_grains=config.n_grains, width_mm=config.box_width, integrator=config.integrator,
+            flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
+            wall_time_s=math.nan, version=version,
+        )
+        summary = {k: _jsonable(summary[k]) for k in SUMMARY_KEYS}
+        fx, fz = runner.flux.cell_centres()
+        field = runner.flux.field
+        field_mm = runner.flux.field_mm
+        ser = runner.series
+        data = {
+            "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
+            "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
+            "rest_position": (("grain", "component"), runner.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
+            "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
+            "series_kinetic_energy": (("sample",), np.array(ser["kinetic_energy"]), {"units": "m0 mm2/cs2", "long_name": "kinetic energy, container frame"}),
+            "series_contacts": (("sample",), np.array(ser["contacts"], dtype=np.int64), {"long_name": "grain-grain plus grain-wall contacts"}),
+            "series_z0": (("sample",), np.array(ser["z0"]), {"units": "mm", "long_name": "container position z0(t)"}),
+        }
+        if runner.map_start is not None:
+            data["map_start"] = (("grain", "component"), runner.map_start, {"units": "mm", "long_name": "positions at phase 0, start of measurement"})
+        if runner.map_end is not None:
+            data["map_displacement"] = (
+                ("grain", "component"), runner.map_end - runner.map_start,
+                {"units": "mm", "long_name": f"displacement after {config.displacement_periods} periods"},
+            )
+        coords = {
+            "component": ["x", "z"], "cell_x": fx, "cell_z": fz, "sample_time": (("sample",), np.array(ser["t"]), {"units": "cs"}),
+        }
+        if runner.frames["t"]:
+            fr = runner.frames
+            data["traj_position"] = (("frame", "grain", "component"), np.array(fr["positions"]), {"units": "mm", "long_name": "container frame"})
+            data["traj_velocity"] = (("frame", "grain", "component"), np.array(fr["velocities"]), {"units": "mm/cs"})
+            data["traj_z0"] = (("frame",), np.array(fr["z0"]), {"units": "mm"})
+            coords["frame_time"] = (("frame",), np.array(fr["t"]), {"units": "cs"})
+        ds = xr.Dataset(data, coords=coords)
+        ds.attrs.update(
+            title="vibrobed run", config=config.to_json(), version=version,
+            summary=json.dumps(summary), cell_size_mm=config.cell_size * config.diameter,
+            flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
+        )
+        return cls(ds)
+
+    def set_wall_time(self, seconds: float) -> None:
+        s = self.summary
+        s["wall_time_s"] = seconds
+        self.dataset.attrs["summary"] = json.dumps(s)
+
+    # -- files --------------------------------------------------------------------
+    def save(self, directory: str | Path) -> Path:
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        atomic_to_netcdf(self.dataset, d / RESULT_FILE)
+        atomic_write_text(d / SUMMARY_FILE, json.dumps(self.summary, indent=2) + "\n")
+        return d
+
+    @classmethod
+    def load(cls, directory: str | Path) -> Result:
+        import xarray as xr
+
+        p = Path(directory) / RESULT_FILE
+        if not p.exists():
+            raise FileNotFoundError(f"no finished result in {directory} ({RESULT_FILE} missing)")
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            return cls(ds.load())
+
+
+def is_finished(directory: str | Path) -> bool:
+    """True if ``directory`` holds a complete result (both files, readable summary)."""
+    d = Path(directory)
+    try:
+        json.loads((d / SUMMARY_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return (d / RESULT_FILE).exists()

@@ -1,0 +1,64 @@
+"""Config validation: one-line errors naming the field, units at the edge, TOML round trip."""
+
+import math
+
+import pytest
+
+from vibrobed import ConfigError, RunConfig
+from vibrobed.config import default_toml, from_mapping, read_toml, to_toml, warnings_for
+
+
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("restitution", 0.0), ("restitution", 1.0), ("restitution", 1.5), ("contact_time", 0.0),
+        ("contact_time", -1.0), ("contact_time", math.nan), ("alpha", math.inf), ("n_grains", 0),
+        ("n_grains", -3), ("n_grains", 2.5), ("amplitude", -1.0), ("periods", -1), ("transient", -2),
+        ("dt_fraction", 0.0), ("width", 0.5), ("integrator", "rk4"), ("seed", "x"), ("clip_normal", 1),
+        ("n_grains", True), ("contact_time", "3 kg"), ("n_grains", 10**9),
+    ],
+)
+def test_bad_values_raise_one_line_naming_the_field(field, value):
+    with pytest.raises(ConfigError) as info:
+        RunConfig(**{field: value})
+    msg = str(info.value)
+    assert msg.startswith(field + ":")
+    assert "\n" not in msg
+
+
+def test_unknown_key():
+    with pytest.raises(ConfigError, match="^bogus: unknown setting"):
+        from_mapping({"bogus": 1})
+
+
+def test_units_are_converted_once():
+    c = RunConfig(contact_time="1e-4 s", amplitude="0.11 cm", gravity="10 m/s**2")
+    assert c.contact_time == pytest.approx(0.01)
+    assert c.amplitude == pytest.approx(1.1)
+    assert c.gravity == pytest.approx(1.0)
+
+
+def test_toml_roundtrip_and_default_file(tmp_path):
+    c = RunConfig(contact_time=0.1, seed=7)
+    p = tmp_path / "c.toml"
+    p.write_text(to_toml(c))
+    assert read_toml(p) == c
+    p.write_text(default_toml())
+    assert read_toml(p) == RunConfig()
+    assert read_toml(p, alpha=1.5).alpha == 1.5
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(ConfigError, match="not found"):
+        read_toml(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("alpha = = 2\n")
+    with pytest.raises(ConfigError, match="not valid TOML"):
+        read_toml(bad)
+
+
+def test_warnings_for_dubious_but_legal_settings():
+    assert warnings_for(RunConfig()) == []
+    w = warnings_for(RunConfig(dt_fraction=10, contact_time=2.0, periods=5))
+    assert len(w) == 3
+    assert any("dt_fraction" in x for x in w) and any("overlap" in x for x in w) and any("periods" in x for x in w)

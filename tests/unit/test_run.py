@@ -1,0 +1,71 @@
+"""The run protocol through the Python API: determinism, seeds, result contents, files."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import vibrobed
+from vibrobed import Result, RunConfig
+from vibrobed.protocol import steps_per_period
+
+TINY = dict(n_grains=30, width=6.0, contact_time=0.1, periods=4, transient=1, series_per_period=4)
+
+
+@pytest.fixture(scope="module")
+def tiny_result():
+    return vibrobed.run(RunConfig(**TINY))
+
+
+def test_same_seed_identical_different_seed_differs(tiny_result):
+    again = vibrobed.run(RunConfig(**TINY))
+    a, b = tiny_result.summary, again.summary
+    for k in ("J", "J_mm", "sigma", "sigma_cm", "h_cm", "h_cm0", "v0"):
+        assert a[k] == b[k]
+    assert np.array_equal(tiny_result.dataset["flux"].values, again.dataset["flux"].values)
+    assert np.array_equal(tiny_result.dataset["series_h_cm"].values, again.dataset["series_h_cm"].values)
+    other = vibrobed.run(RunConfig(**{**TINY, "seed": 1}))
+    assert other["h_cm0"] != a["h_cm0"]
+    assert other["h_cm"] != a["h_cm"]
+
+
+def test_result_contents(tiny_result):
+    s = tiny_result.summary
+    cfg = RunConfig(**TINY)
+    n = steps_per_period(cfg)
+    assert n % cfg.series_per_period == 0
+    assert s["dt"] * n == pytest.approx(2 * math.pi / cfg.omega, rel=1e-12)
+    assert s["dt"] <= cfg.contact_time / cfg.dt_fraction
+    assert s["steps"] == n * (cfg.periods + cfg.transient)
+    assert s["flux_samples"] == cfg.periods
+    assert s["sigma"] == pytest.approx(
+        (s["h_cm"] - s["h_cm0"]) * cfg.box_width / (cfg.n_grains * cfg.diameter * s["v0"] * cfg.contact_time)
+    )
+    assert s["v0_cm"] <= s["v0"]
+    ds = tiny_result.dataset
+    assert ds["flux"].dims == ("component", "cell_x", "cell_z")
+    assert ds.sizes["cell_x"] == 6  # 12 mm wide, 2 mm cells
+    assert ds["map_start"].shape == (30, 2)
+    assert ds.sizes["sample"] == (cfg.periods + cfg.transient) * cfg.series_per_period
+    assert json.loads(ds.attrs["config"]) == cfg.to_dict()
+    assert ds.attrs["version"] == vibrobed.__version__
+    # J from the stored field agrees with the summary
+    assert float(np.sqrt((ds["flux"] ** 2).sum())) == pytest.approx(s["J"])
+
+
+def test_save_and_load_roundtrip(tiny_result, tmp_path):
+    tiny_result.save(tmp_path)
+    back = Result.load(tmp_path)
+    assert back.summary == tiny_result.summary
+    assert back.config == RunConfig(**TINY)
+    assert np.array_equal(back.dataset["flux"].values, tiny_result.dataset["flux"].values)
+    assert json.loads((tmp_path / "summary.json").read_text())["J"] == tiny_result["J"]
+    assert not list(tmp_path.glob(".*tmp"))  # no temporary files left behind
+
+
+def test_verlet_runs_and_differs_little(tiny_result):
+    v = vibrobed.run(RunConfig(**{**TINY, "integrator": "verlet"}))
+    # the packing differs (settling is chaotic) but the bed has the same depth to well within a layer
+    assert v["h_cm0"] == pytest.approx(tiny_result["h_cm0"], abs=0.5)
+    assert v["integrator"] == "verlet"
