@@ -96,6 +96,8 @@ def _build_config(args):
         v = getattr(args, field, None)
         if v is not None:
             data[field] = v
+    if getattr(args, "trajectory", False) and not data.get("trajectory_every"):
+        data["trajectory_every"] = 1
     return from_mapping(data) if data else RunConfig()
 
 
@@ -246,6 +248,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--config", help="TOML config file (flags override it)")
     r.add_argument("--out", help="write DIR/result.nc and DIR/summary.json")
     r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
+    r.add_argument("--trajectory", action="store_true",
+                   help="store trajectory frames in result.nc (every series sample unless --trajectory-every)")
     r.add_argument("--json", action="store_true", help="print the summary as one JSON line at the end")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=cmd_run)
@@ -267,6 +271,11 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--write", metavar="FILE.toml")
     c.add_argument("--force", action="store_true")
     c.set_defaults(func=cmd_config)
+
+    from . import cli_animate, cli_sweep
+
+    cli_sweep.add_parsers(sub)
+    cli_animate.add_parsers(sub)
 
     return ap
 

@@ -1,0 +1,282 @@
+"""Sweeps: grids of configs → runs on an executor → one tidy dataset.
+
+A sweep is a base config, a grid (each swept field over a list of values) and a list
+of seeds; the points are the Cartesian product. Each point runs in its own directory
+``DIR/runs/<key>/`` (``key`` = hash of the full config), written exactly as
+``vibrobed run --out`` writes it, so a re-run skips finished points and an
+interrupted sweep resumes. A point that fails is recorded in ``error.json`` there
+and does not stop the sweep.
+
+Executors (one code path): a local process pool (default), a Dask LocalCluster
+(``scheduler="local"``) or a Dask distributed scheduler at an address; all are used
+through the ``concurrent.futures.Executor`` interface.
+
+Results are gathered into ``DIR/sweep.nc`` (an xarray Dataset with one dimension per
+swept field plus ``seed``) and ``DIR/sweep.csv`` (one row per run).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import itertools
+import json
+import math
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .config import FIELDS, ConfigError, RunConfig, from_mapping, to_toml
+from .results import SUMMARY_FILE, atomic_write_text, is_finished
+
+SWEEP_FILE = "sweep.json"
+ERROR_FILE = "error.json"
+NUMERIC_KEYS = (
+    "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
+    "v0", "v0_cm", "steps", "steps_per_s", "wall_time_s", "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall",
+    "omega", "dt",
+)
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What to run: ``base`` settings, ``grid`` {field: [values]}, and ``seeds``."""
+
+    name: str
+    base: dict[str, Any] = field(default_factory=dict)
+    grid: dict[str, list] = field(default_factory=dict)
+    seeds: tuple[int, ...] = (0, 1, 2)
+    figure: str = ""  # which figure ``vibrobed plot`` draws from it
+
+    def __post_init__(self) -> None:
+        for k in list(self.base) + list(self.grid):
+            if k not in FIELDS or k == "seed":
+                raise ConfigError(f"{k}: unknown or not sweepable setting in sweep {self.name!r}")
+        for k, v in self.grid.items():
+            if not isinstance(v, list | tuple) or len(v) == 0:
+                raise ConfigError(f"{k}: a grid entry must be a non-empty list of values")
+        if not self.seeds:
+            raise ConfigError("seeds: a sweep needs at least one seed")
+        for s in self.seeds:
+            if not isinstance(s, int) or isinstance(s, bool) or s < 0:
+                raise ConfigError(f"seeds: expected integers >= 0, got {s!r}")
+
+    @property
+    def dims(self) -> list[str]:
+        return list(self.grid) + ["seed"]
+
+    def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
+        """(coordinates, config) for every point of the grid × seeds."""
+        names = list(self.grid)
+        for values in itertools.product(*(self.grid[n] for n in names), self.seeds):
+            coords = dict(zip(names + ["seed"], values))
+            yield coords, from_mapping({**self.base, **coords})
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
+
+
+def _expand(name: str, v) -> list:
+    """A grid entry: a list, or a table {range = [start, stop, num]} / {log_range = [...]}."""
+    if isinstance(v, list):
+        return v
+    if isinstance(v, dict) and len(v) == 1:
+        (kind, args), = v.items()
+        if kind in ("range", "log_range") and isinstance(args, list) and len(args) == 3:
+            a, b, n = args
+            if not (isinstance(n, int) and n >= 1):
+                raise ConfigError(f"{name}: {kind} needs [start, stop, number >= 1]")
+            vals = np.geomspace(a, b, n) if kind == "log_range" else np.linspace(a, b, n)
+            return [float(x) for x in vals]
+    raise ConfigError(f"{name}: a grid entry is a list, {{range = [a, b, n]}} or {{log_range = [a, b, n]}}")
+
+
+def read_grid_file(path: str | Path) -> SweepSpec:
+    """A sweep from TOML: ``[base]`` settings, ``[grid]`` swept values, ``seeds = [...]``."""
+    from .config import load_toml
+
+    data = load_toml(path)
+    unknown = set(data) - {"base", "grid", "seeds", "figure", "name"}
+    if unknown:
+        raise ConfigError(f"{sorted(unknown)[0]}: unknown sweep-file key (known: base, grid, seeds, figure, name)")
+    grid = {k: _expand(k, v) for k, v in data.get("grid", {}).items()}
+    seeds = data.get("seeds", [0, 1, 2])
+    if not isinstance(seeds, list):
+        raise ConfigError("seeds: expected a list of integers")
+    return SweepSpec(name=data.get("name", Path(path).stem), base=data.get("base", {}), grid=grid,
+                     seeds=tuple(seeds), figure=data.get("figure", ""))
+
+
+# -- running --------------------------------------------------------------------------
+def run_point(config_json: str, run_dir: str) -> dict[str, Any]:
+    """Run one point into ``run_dir`` (top level, so process pools and Dask can ship it).
+
+    Returns the summary, or {"error": message} after writing ``error.json``.
+    """
+    from .protocol import run
+
+    d = Path(run_dir)
+    config = from_mapping(json.loads(config_json))
+    d.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(d / "config.toml", to_toml(config))
+    (d / ERROR_FILE).unlink(missing_ok=True)
+    try:
+        result = run(config, run_dir=d, resume=True)
+        result.save(d)
+        (d / "checkpoint.npz").unlink(missing_ok=True)
+        return result.summary
+    except Exception as exc:  # a failed point is recorded, not fatal to the sweep
+        msg = f"{type(exc).__name__}: {exc}"
+        atomic_write_text(d / ERROR_FILE, json.dumps({"error": msg}) + "\n")
+        return {"error": msg}
+
+
+@contextlib.contextmanager
+def executor_for(scheduler: str | None, workers: int | None = None) -> Iterator[Executor]:
+    """A local process pool (``None``), a Dask LocalCluster (``"local"``) or a Dask scheduler address."""
+    if scheduler is None:
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1) as ex:
+            yield ex
+        return
+    from distributed import Client, LocalCluster
+
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True)
+        client = Client(cluster)
+        print(f"dask dashboard: {client.dashboard_link}")
+    else:
+        cluster = None
+        client = Client(scheduler)
+    try:
+        yield client.get_executor(pure=False)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_dir_for(runs: Path, config: RunConfig) -> Path:
+    """The directory of one point: ``runs/<hash of the full config>``."""
+    return Path(runs) / config.key()
+
+
+def runs_dir_of(out: Path) -> Path:
+    """Where a sweep directory keeps its runs (``sweep.json`` may point elsewhere)."""
+    p = Path(out) / SWEEP_FILE
+    if p.exists():
+        rd = json.loads(p.read_text()).get("runs_dir")
+        if rd:
+            return (Path(out) / rd).resolve()
+    return Path(out) / "runs"
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    on_point: Callable[[dict, dict], None] | None = None,
+    runs_dir: str | Path | None = None,
+):
+    """Run every unfinished point of ``spec`` into ``out`` and gather ``sweep.nc``/``sweep.csv``.
+
+    Runs live in ``runs_dir`` (default ``out/runs``); sweeps that share it share the
+    runs of identical configs. Returns the gathered dataset; failed points are listed
+    in ``ds.attrs['failed']``.
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = Path(runs_dir) if runs_dir is not None else out / "runs"
+    meta = {**spec.to_dict(), "runs_dir": os.path.relpath(runs, out)}
+    atomic_write_text(out / SWEEP_FILE, json.dumps(meta, indent=2) + "\n")
+    points = list(spec.points())
+    todo = [(c, cfg) for c, cfg in points if not is_finished(run_dir_for(runs, cfg))]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(points), initial=len(points) - len(todo), unit="run", desc=spec.name)
+    if todo:
+        # the longest runs first, so the pool does not end on one straggler
+        todo.sort(key=lambda p: -_cost(p[1]))
+        with executor_for(scheduler, workers) as ex:
+            futures = {ex.submit(run_point, cfg.to_json(), str(run_dir_for(runs, cfg))): c for c, cfg in todo}
+            for fut in as_completed(futures):
+                summary = fut.result()
+                if on_point is not None:
+                    on_point(futures[fut], summary)
+                if bar is not None:
+                    bar.update(1)
+    if bar is not None:
+        bar.close()
+    return gather(out, spec)
+
+
+def _cost(config: RunConfig) -> float:
+    """Relative cost of a run: steps × grains."""
+    period = 2 * math.pi / config.omega
+    return config.n_grains * (config.periods + config.transient) * period * config.dt_fraction / config.contact_time
+
+
+def gather(out: str | Path, spec: SweepSpec | None = None):
+    """Collect the finished runs of a sweep directory into ``sweep.nc`` and ``sweep.csv``."""
+    import xarray as xr
+
+    out = Path(out)
+    if spec is None:
+        spec = load_spec(out)
+    runs = runs_dir_of(out)
+    shape = [len(spec.grid[k]) for k in spec.grid] + [len(spec.seeds)]
+    data = {k: np.full(shape, np.nan) for k in NUMERIC_KEYS}
+    keys = np.full(shape, "", dtype=object)
+    status = np.full(shape, "missing", dtype=object)
+    index = {d: {v: i for i, v in enumerate(spec.grid[d] if d != "seed" else spec.seeds)} for d in spec.dims}
+    failed = []
+    for coords, cfg in spec.points():
+        idx = tuple(index[d][coords[d]] for d in spec.dims)
+        rd = run_dir_for(runs, cfg)
+        keys[idx] = cfg.key()
+        if is_finished(rd):
+            s = json.loads((rd / SUMMARY_FILE).read_text())
+            for k in NUMERIC_KEYS:
+                v = s.get(k)
+                data[k][idx] = np.nan if v is None or isinstance(v, str) else v
+            status[idx] = "ok"
+        elif (rd / ERROR_FILE).exists():
+            status[idx] = "failed"
+            failed.append(f"{coords}: {json.loads((rd / ERROR_FILE).read_text())['error']}")
+    coords = {d: list(spec.grid[d]) if d != "seed" else list(spec.seeds) for d in spec.dims}
+    ds = xr.Dataset({k: (spec.dims, v) for k, v in data.items()}, coords=coords)
+    ds["run_key"] = (spec.dims, keys.astype(str))
+    ds["status"] = (spec.dims, status.astype(str))
+    from . import __version__
+
+    ds.attrs.update(sweep=json.dumps(spec.to_dict()), version=__version__, failed=json.dumps(failed),
+                    base_config=RunConfig().replace(**spec.base).to_json() if spec.base else RunConfig().to_json())
+    from .results import atomic_to_netcdf
+
+    atomic_to_netcdf(ds, out / "sweep.nc")
+    df = ds.to_dataframe().reset_index()
+    atomic_write_text(out / "sweep.csv", df.to_csv(index=False))
+    return ds
+
+
+def load_spec(out: str | Path) -> SweepSpec:
+    p = Path(out) / SWEEP_FILE
+    if not p.exists():
+        raise FileNotFoundError(f"{out} holds no sweep ({SWEEP_FILE} missing)")
+    d = json.loads(p.read_text())
+    return SweepSpec(name=d["name"], base=d["base"], grid=d["grid"], seeds=tuple(d["seeds"]), figure=d.get("figure", ""))
+
+
+def load_sweep(out: str | Path):
+    import xarray as xr
+
+    with xr.open_dataset(Path(out) / "sweep.nc", engine="netcdf4") as ds:
+        return ds.load()
