@@ -124,11 +124,13 @@ class Simulation:
         cap_pairs = 8 * n + 16
         self._nl_i = np.zeros(cap_pairs, dtype=np.int64)
         self._nl_j = np.zeros(cap_pairs, dtype=np.int64)
-        self._nl_n = np.zeros(2, dtype=np.int64)
+        self._nl_n = np.zeros(2, dtype=np.int64)  # pairs, rebuilds
         self._ref = np.zeros((2, n))
         ncx = max(1, int(container.width / (self.diameter + self.skin)))
         self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
         self._nxt = np.zeros(n, dtype=np.int64)
+        self._buf = np.zeros((4, cap_pairs))
+        self._cidx = np.zeros((1, cap_pairs), dtype=np.int64)
         self._acc = np.zeros((2, n))
         self._info = np.zeros(engine.N_INFO, dtype=np.int64)
         self.obs = np.zeros(4)
@@ -137,7 +139,7 @@ class Simulation:
         self.g[1] = vel.T
         engine.accelerations_at(
             self.g[0, 0], self.g[0, 1], self.g[1, 0], self.g[1, 1], self.time, self.prm,
-            self._nl_i, self._nl_j, self._nl_n, self._ref, self._head, self._nxt, self._acc, self._info,
+            self._nl_i, self._nl_j, self._nl_n, self._ref, self._head, self._nxt, self._buf, self._cidx, self._acc, self._info,
         )
         self._raise_on_error(self.step)
         self.g[2] = self._acc
@@ -187,7 +189,7 @@ class Simulation:
         self._nl_n[1] = 0
         self._kernel(
             self.g, int(n_steps), self.step, self.dt, self.prm, self._nl_i, self._nl_j, self._nl_n,
-            self._ref, self._head, self._nxt, self._acc, self.obs, self._info,
+            self._ref, self._head, self._nxt, self._buf, self._cidx, self._acc, self.obs, self._info,
         )
         info = self._info
         if info[0] != 0:

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 # indices into the packed parameter array ``prm``
@@ -34,23 +35,67 @@ ERR_NONE, ERR_NAN, ERR_SIDE_WALL, ERR_BOTTOM, ERR_OVERLAP, ERR_CAPACITY = range(
 _BIG = 1.0e12  # |coordinate| beyond which a grain counts as escaped [mm]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def normal_force(k, dn, delta, vn, clip):
     """Normal force magnitude per unit mass, K δ + D_n v_n (Eqs. 1–2)."""
     f = k * delta + dn * vn
-    if clip and f < 0.0:
-        f = 0.0
-    return f
+    return max(f, 0.0) if clip else f
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip):
+    """Gravity plus the three wall forces on one grain: (a_x, a_z, wall contacts).
+
+    Branch-free (selects), so the per-grain loop that calls it vectorises.
+    """
+    dl = rad - x  # left-wall overlap
+    dr = x - right  # right-wall overlap
+    db = rad - z  # bottom overlap
+    in_l = dl > 0.0
+    in_r = dr > 0.0
+    in_b = db > 0.0
+    fl = normal_force(k, dn_w, dl, -ux, clip)
+    fr = normal_force(k, dn_w, dr, ux, clip)
+    fb = normal_force(k, dn, db, -uz, clip)
+    side = dt_w * uz
+    fx = (fl if in_l else 0.0) - (fr if in_r else 0.0) - (dt_ * ux if in_b else 0.0)
+    fz = geff + (fb if in_b else 0.0) - (side if in_l else 0.0) - (side if in_r else 0.0)
+    return fx, fz, np.int64(in_l) + np.int64(in_r) + np.int64(in_b)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def out_of_box(x, z, width):
+    """True if a centre is outside the box (or NaN): the caller then classifies it."""
+    return (x < 0.0) | (x > width) | (z < 0.0) | (z >= _BIG) | (x != x) | (z != z)
+
+
+@njit(cache=True, error_model="numpy")
+def classify_escape(x, z, width, err):
+    """Find the first grain outside the box and record why in ``err``."""
+    for i in range(x.size):
+        xi = x[i]
+        zi = z[i]
+        if not (xi == xi and zi == zi and abs(zi) < _BIG):
+            err[0] = ERR_NAN
+            err[1] = i
+            return
+        if not (0.0 <= xi <= width):
+            err[0] = ERR_SIDE_WALL
+            err[1] = i
+            return
+        if zi < 0.0:
+            err[0] = ERR_BOTTOM
+            err[1] = i
+            return
+
+
+@njit(cache=True, error_model="numpy")
 def wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err):
     """Set ax, az to gravity plus the three wall forces; return the wall-contact count.
 
     ``vx*vscale`` and ``vz*vscale`` are the velocities [mm/cs] (the Gear integrator
     stores dt·v, hence the scale).
     """
-    n = x.size
     k = prm[P_K]
     dn = prm[P_DN]
     dt_ = prm[P_DT]
@@ -58,92 +103,86 @@ def wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err):
     rad = 0.5 * prm[P_DIAM]
     width = prm[P_WIDTH]
     clip = prm[P_CLIP] != 0.0
-    dn_w = fw * dn
-    dt_w = fw * dt_
     right = width - rad
     bad = False
     ncontact = 0
-    for i in range(n):
-        xi = x[i]
-        zi = z[i]
-        ux = vx[i] * vscale
-        uz = vz[i] * vscale
-        fx = 0.0
-        fz = geff
-        bad |= not (0.0 <= xi <= width)
-        bad |= not (0.0 <= zi < _BIG)
-        d = rad - xi  # left wall overlap
-        if d > 0.0:
-            fx += normal_force(k, dn_w, d, -ux, clip)
-            fz -= dt_w * uz
-            ncontact += 1
-        d = xi - right  # right wall overlap
-        if d > 0.0:
-            fx -= normal_force(k, dn_w, d, ux, clip)
-            fz -= dt_w * uz
-            ncontact += 1
-        d = rad - zi  # bottom overlap
-        if d > 0.0:
-            fz += normal_force(k, dn, d, -uz, clip)
-            fx -= dt_ * ux
-            ncontact += 1
+    for i in range(x.size):
+        fx, fz, nw = wall_accel(x[i], z[i], vx[i] * vscale, vz[i] * vscale, geff, k, dn, dt_, fw * dn, fw * dt_, rad, right, clip)
         ax[i] = fx
         az[i] = fz
+        ncontact += nw
+        bad |= out_of_box(x[i], z[i], width)
     if bad:
-        for i in range(n):
-            xi = x[i]
-            zi = z[i]
-            if not (xi == xi and zi == zi and abs(zi) < _BIG):
-                err[0] = ERR_NAN
-                err[1] = i
-                return ncontact
-            if not (0.0 <= xi <= width):
-                err[0] = ERR_SIDE_WALL
-                err[1] = i
-                return ncontact
-            if zi < 0.0:
-                err[0] = ERR_BOTTOM
-                err[1] = i
-                return ncontact
+        classify_escape(x, z, width, err)
     return ncontact
 
 
-@njit(cache=True)
-def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err):
-    """Add the pair forces over the neighbour list; return the pair-contact count."""
-    k = prm[P_K]
-    dn = prm[P_DN]
-    dt_ = prm[P_DT]
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _pair_contact_forces(buf, m, k, dn, dt_, d0, clip):
+    """Vectorised force law over the m gathered contacts: buf rows (dx, dz, wx, wz) in,
+    rows 0, 1 replaced by the acceleration (g_x, g_z) of the first grain of each pair."""
+    for q in range(m):
+        dx = buf[0, q]
+        dz = buf[1, q]
+        r = math.sqrt(dx * dx + dz * dz)
+        inv_r = 1.0 / r
+        nx = dx * inv_r
+        nz = dz * inv_r
+        wx = buf[2, q]
+        wz = buf[3, q]
+        vn = wx * nx + wz * nz
+        vt = wz * nx - wx * nz
+        fn = normal_force(k, dn, d0 - r, vn, clip)
+        ft = dt_ * vt
+        buf[0, q] = -fn * nx + ft * nz
+        buf[1, q] = -fn * nz - ft * nx
+
+
+@njit(cache=True, error_model="numpy")
+def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cidx):
+    """Add the pair forces over the neighbour list; return the pair-contact count.
+
+    Four passes, each short and branch-free where it matters: (1) test every listed
+    pair and collect the indices of those in contact (contact or not is unpredictable,
+    so no branch); (2) gather separation and relative velocity of the contacts into
+    ``buf``; (3) the force law on them, a loop that vectorises; (4) scatter the forces
+    onto both grains.
+    """
     d0 = prm[P_DIAM]
-    clip = prm[P_CLIP] != 0.0
     d02 = d0 * d0
-    min2 = 0.25 * d02
-    ncontact = 0
+    touching = cidx[0]
+    m = 0
     for p in range(npairs):
         i = pi[p]
         j = pj[p]
         dx = x[j] - x[i]
         dz = z[j] - z[i]
-        r2 = dx * dx + dz * dz
-        if r2 < d02:
-            if r2 < min2:
-                err[0] = ERR_OVERLAP
-                err[1] = i
-                err[2] = j
-            r = math.sqrt(r2)
-            nx = dx / r
-            nz = dz / r
-            wx = (vx[i] - vx[j]) * vscale
-            wz = (vz[i] - vz[j]) * vscale
-            vn = wx * nx + wz * nz
-            vt = wz * nx - wx * nz
-            fn = normal_force(k, dn, d0 - r, vn, clip)
-            ft = dt_ * vt
-            gx = -fn * nx + ft * nz
-            gz = -fn * nz - ft * nx
-            ax[i] += gx
-            az[i] += gz
-            ax[j] -= gx
-            az[j] -= gz
-            ncontact += 1
-    return ncontact
+        touching[m] = p
+        m += dx * dx + dz * dz < d02
+    min2 = 0.25 * d02
+    for q in range(m):
+        p = touching[q]
+        i = pi[p]
+        j = pj[p]
+        dx = x[j] - x[i]
+        dz = z[j] - z[i]
+        buf[0, q] = dx
+        buf[1, q] = dz
+        buf[2, q] = (vx[i] - vx[j]) * vscale
+        buf[3, q] = (vz[i] - vz[j]) * vscale
+        if dx * dx + dz * dz < min2:
+            err[0] = ERR_OVERLAP
+            err[1] = i
+            err[2] = j
+    _pair_contact_forces(buf, m, prm[P_K], prm[P_DN], prm[P_DT], d0, prm[P_CLIP] != 0.0)
+    for q in range(m):
+        p = touching[q]
+        i = pi[p]
+        j = pj[p]
+        gx = buf[0, q]
+        gz = buf[1, q]
+        ax[i] += gx
+        az[i] += gz
+        ax[j] -= gx
+        az[j] -= gz
+    return m

@@ -37,17 +37,29 @@ from numba import njit
 from .forces import (
     ERR_CAPACITY,
     P_ACC_AMP,
+    P_CLIP,
     P_DIAM,
+    P_DN,
+    P_DT,
     P_G,
+    P_K,
     P_OMEGA,
     P_SKIN,
+    P_WALL,
     P_WIDTH,
+    classify_escape,
+    out_of_box,
     pair_forces,
+    wall_accel,
     wall_and_field,
 )
 from .neighbours import build_pairs, max_displacement_sq
 
 TINY = 1.0e-200
+# Reassociation and FMA contraction let the per-grain sweep vectorise, reductions
+# included; no 'nnan'/'ninf', so NaN and escape checks stay valid. Deterministic
+# for a given build.
+FASTMATH = {"reassoc", "contract", "nsz", "arcp"}
 GEAR_C0 = 3.0 / 16.0
 GEAR_C1 = 251.0 / 360.0
 GEAR_C3 = 11.0 / 18.0
@@ -58,12 +70,12 @@ I_STATUS, I_STEP, I_GRAIN, I_GRAIN2, I_PAIR_CONTACTS, I_WALL_CONTACTS, I_DONE, I
 N_INFO = 8
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _flush(v):
     return v if abs(v) >= TINY else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err):
     cutoff = prm[P_DIAM] + prm[P_SKIN]
     n = build_pairs(x, z, prm[P_WIDTH], cutoff, head, nxt, nl_i, nl_j, ref)
@@ -75,8 +87,8 @@ def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err):
     nl_n[1] += 1
 
 
-@njit(cache=True)
-def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, err, force_rebuild):
+@njit(cache=True, error_model="numpy")
+def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, force_rebuild):
     """Accelerations at time t for the given positions and velocities.
 
     Rebuilds the pair list first if asked or if a grain moved more than skin/2.
@@ -89,11 +101,11 @@ def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, 
     nw = wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err)
     if err[0] != 0:
         return 0, nw
-    npc = pair_forces(x, z, vx, vz, vscale, ax, az, nl_i, nl_j, nl_n[0], prm, err)
+    npc = pair_forces(x, z, vx, vz, vscale, ax, az, nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
     return npc, nw
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _report(info, err, step, npc, nw, done):
     info[0] = err[0]
     info[1] = step
@@ -104,74 +116,145 @@ def _report(info, err, step, npc, nw, done):
     info[6] = done
 
 
-@njit(cache=True)
-def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, acc, obs, info):
-    """Advance the scaled Gear state ``g`` (6, 2, N) by ``n_steps`` steps of ``dt``."""
-    n = g.shape[2]
-    inv_dt = 1.0 / dt
-    h2 = 0.5 * dt * dt
-    err = info[1:4].copy()
-    err[:] = 0
-    ax = acc[0]
-    az = acc[1]
-    inv_n = 1.0 / n
-    npc = 0
-    nw = 0
-    for s in range(n_steps):
-        step = step0 + s + 1
-        t = step * dt
-        for c in range(2):
-            for i in range(n):
-                r1 = g[1, c, i]
-                r2 = g[2, c, i]
-                r3 = g[3, c, i]
-                r4 = g[4, c, i]
-                r5 = g[5, c, i]
-                g[0, c, i] += r1 + r2 + r3 + r4 + r5
-                g[1, c, i] = r1 + 2.0 * r2 + 3.0 * r3 + 4.0 * r4 + 5.0 * r5
-                g[2, c, i] = r2 + 3.0 * r3 + 6.0 * r4 + 10.0 * r5
-                g[3, c, i] = r3 + 4.0 * r4 + 10.0 * r5
-                g[4, c, i] = r4 + 5.0 * r5
-        npc, nw = evaluate(
-            g[0, 0], g[0, 1], g[1, 0], g[1, 1], inv_dt, ax, az, t,
-            prm, nl_i, nl_j, nl_n, ref, head, nxt, err, s == 0,
-        )
-        if err[0] != 0:
-            _report(info, err, step, npc, nw, s)
-            info[7] = nl_n[1]
-            return
+@njit(cache=True, error_model="numpy", inline="always")
+def _gear_correct(r0, r1, r2, r3, r4, r5, d):
+    return (
+        r0 + GEAR_C0 * d,
+        _flush(r1 + GEAR_C1 * d),
+        r2 + d,
+        _flush(r3 + GEAR_C3 * d),
+        _flush(r4 + GEAR_C4 * d),
+        _flush(r5 + GEAR_C5 * d),
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _gear_predict(r0, r1, r2, r3, r4, r5):
+    return (
+        r0 + r1 + r2 + r3 + r4 + r5,
+        r1 + 2.0 * r2 + 3.0 * r3 + 4.0 * r4 + 5.0 * r5,
+        r2 + 3.0 * r3 + 6.0 * r4 + 10.0 * r5,
+        r3 + 4.0 * r4 + 10.0 * r5,
+        r4 + 5.0 * r5,
+        r5,
+    )
+
+
+def _make_gear_pass(do_correct: bool, do_predict: bool):
+    """Compile one specialisation of the per-grain sweep (the flags must be
+    compile-time constants, or the loop does not vectorise)."""
+
+    @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+    def gear_pass(g, acc, ref, h2, inv_dt, geff, prm, obs):
+        """One vectorised sweep over the grains: correct (from ``acc``), accumulate the
+        observables, predict the next step, and set ``acc`` to gravity + wall forces there.
+
+        Returns (wall contacts, whether a grain moved more than skin/2 since the list
+        was built, whether a grain is out of the box).
+        """
+        n = g.shape[2]
+        k = prm[P_K]
+        dn = prm[P_DN]
+        dt_ = prm[P_DT]
+        fw = prm[P_WALL]
+        dn_w = fw * dn
+        dt_w = fw * dt_
+        rad = 0.5 * prm[P_DIAM]
+        width = prm[P_WIDTH]
+        right = width - rad
+        clip = prm[P_CLIP] != 0.0
+        half_skin2 = (0.5 * prm[P_SKIN]) ** 2
+        nw = 0
+        moved = False
+        bad = False
         sz = 0.0
         sv2 = 0.0
         svx = 0.0
         svz = 0.0
-        for c in range(2):
-            for i in range(n):
-                d = h2 * acc[c, i] - g[2, c, i]
-                g[0, c, i] += GEAR_C0 * d
-                v = _flush(g[1, c, i] + GEAR_C1 * d)
-                g[1, c, i] = v
-                g[2, c, i] += d
-                g[3, c, i] = _flush(g[3, c, i] + GEAR_C3 * d)
-                g[4, c, i] = _flush(g[4, c, i] + GEAR_C4 * d)
-                g[5, c, i] = _flush(g[5, c, i] + GEAR_C5 * d)
-                sv2 += v * v
-                if c == 0:
-                    svx += v
-                else:
-                    svz += v
-                    sz += g[0, 1, i]
-        vx_cm = svx * inv_n * inv_dt
-        vz_cm = svz * inv_n * inv_dt
-        obs[0] += 1.0
-        obs[1] += sz * inv_n
-        obs[2] += sv2 * inv_n * inv_dt * inv_dt
-        obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
+        for i in range(n):
+            x0, x1, x2, x3, x4, x5 = g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i]
+            z0, z1, z2, z3, z4, z5 = g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i]
+            if do_correct:
+                x0, x1, x2, x3, x4, x5 = _gear_correct(x0, x1, x2, x3, x4, x5, h2 * acc[0, i] - x2)
+                z0, z1, z2, z3, z4, z5 = _gear_correct(z0, z1, z2, z3, z4, z5, h2 * acc[1, i] - z2)
+                sz += z0
+                sv2 += x1 * x1 + z1 * z1
+                svx += x1
+                svz += z1
+            if do_predict:
+                x0, x1, x2, x3, x4, x5 = _gear_predict(x0, x1, x2, x3, x4, x5)
+                z0, z1, z2, z3, z4, z5 = _gear_predict(z0, z1, z2, z3, z4, z5)
+                fx, fz, nwi = wall_accel(x0, z0, x1 * inv_dt, z1 * inv_dt, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip)
+                acc[0, i] = fx
+                acc[1, i] = fz
+                nw += nwi
+                ddx = x0 - ref[0, i]
+                ddz = z0 - ref[1, i]
+                moved |= ddx * ddx + ddz * ddz > half_skin2
+                bad |= out_of_box(x0, z0, width)
+            g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i] = x0, x1, x2, x3, x4, x5
+            g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i] = z0, z1, z2, z3, z4, z5
+        if do_correct:
+            inv_n = 1.0 / n
+            vx_cm = svx * inv_n * inv_dt
+            vz_cm = svz * inv_n * inv_dt
+            obs[0] += 1.0
+            obs[1] += sz * inv_n
+            obs[2] += sv2 * inv_n * inv_dt * inv_dt
+            obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
+        return nw, moved, bad
+
+    return gear_pass
+
+
+_PREDICT = _make_gear_pass(False, True)
+_CORRECT_PREDICT = _make_gear_pass(True, True)
+_CORRECT = _make_gear_pass(True, False)
+
+
+@njit(cache=True, error_model="numpy")
+def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
+    """Advance the scaled Gear state ``g`` (6, 2, N) by ``n_steps`` steps of ``dt``.
+
+    The corrector of step s and the predictor (with wall forces) of step s + 1 run in
+    one fused sweep over the grains; pair forces follow in a second loop.
+    """
+    inv_dt = 1.0 / dt
+    h2 = 0.5 * dt * dt
+    err = info[1:4].copy()
+    err[:] = 0
+    acc_amp = prm[P_ACC_AMP]
+    omega = prm[P_OMEGA]
+    grav = prm[P_G]
+    width = prm[P_WIDTH]
+    x = g[0, 0]
+    z = g[0, 1]
+    npc = 0
+    t = (step0 + 1) * dt
+    nw, moved, bad = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
+    for s in range(n_steps):
+        step = step0 + s + 1
+        if bad:
+            classify_escape(x, z, width, err)
+        else:
+            if s == 0 or moved:
+                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err)
+            npc = pair_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+        if err[0] != 0:
+            _report(info, err, step, npc, nw, s)
+            info[7] = nl_n[1]
+            return
+        if s < n_steps - 1:
+            t = (step + 1) * dt
+            nw, moved, bad = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
+        else:
+            _CORRECT(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
     _report(info, err, step0 + n_steps, npc, nw, n_steps)
     info[7] = nl_n[1]
 
 
-@njit(cache=True)
-def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, acc, obs, info):
+@njit(cache=True, error_model="numpy")
+def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
     """Advance the velocity-Verlet state ``g`` (6, 2, N) by ``n_steps`` steps."""
     n = g.shape[2]
     hdt = 0.5 * dt
@@ -194,7 +277,7 @@ def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, acc
                 g[3, c, i] = vh + hdt * a
         npc, nw = evaluate(
             g[0, 0], g[0, 1], g[3, 0], g[3, 1], 1.0, ax, az, t,
-            prm, nl_i, nl_j, nl_n, ref, head, nxt, err, s == 0,
+            prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, s == 0,
         )
         if err[0] != 0:
             _report(info, err, step, npc, nw, s)
@@ -224,11 +307,11 @@ def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, acc
     info[7] = nl_n[1]
 
 
-@njit(cache=True)
-def accelerations_at(x, z, vx, vz, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, acc, info):
+@njit(cache=True, error_model="numpy")
+def accelerations_at(x, z, vx, vz, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, info):
     """One force evaluation (fresh pair list) for initialising an integrator."""
     err = info[1:4].copy()
     err[:] = 0
-    npc, nw = evaluate(x, z, vx, vz, 1.0, acc[0], acc[1], t, prm, nl_i, nl_j, nl_n, ref, head, nxt, err, True)
+    npc, nw = evaluate(x, z, vx, vz, 1.0, acc[0], acc[1], t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, True)
     _report(info, err, 0, npc, nw, 0)
     info[7] = nl_n[1]

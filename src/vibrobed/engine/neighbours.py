@@ -18,7 +18,7 @@ from __future__ import annotations
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_pairs(x, z, width, cutoff, head, nxt, pi, pj, ref):
     """Fill (pi, pj) with the pairs closer than ``cutoff``; store reference positions.
 
@@ -82,7 +82,7 @@ def build_pairs(x, z, width, cutoff, head, nxt, pi, pj, ref):
     return npairs
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_displacement_sq(x, z, ref):
     """Largest squared displacement of any grain since the list was built [mm²]."""
     m = 0.0
