@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import os
-import statistics
 import sys
 import time
 
@@ -41,13 +40,38 @@ WIDTH_D0_PER_100 = 13.0  # box width in d0 for N = 100 grains
 LATTICE_D0 = 1.3  # initial lattice spacing in d0
 JITTER_D0 = 0.15  # initial jitter amplitude in d0
 XMU = 1.0e4  # LAMMPS maximum; Coulomb cap so large the tangential force is viscous
-DEFAULT_SKIN_D0 = 0.15  # neighbour skin in d0 (fastest of 0.1/0.15/0.2 measured)
+DEFAULT_SKIN_D0 = 0.15  # neighbour skin in d0 (0.05..0.3 d0 measured: all within ~2%)
+
+
+_CMDARGS = ["-log", "none", "-screen", "none"]
+
+
+def _preload_libmpi() -> bool:
+    """The PyPI ``lammps`` wheel needs ``libmpi.so.12``, which the ``mpich``
+    wheel installs in ``<venv>/lib`` (not on the loader path).  Load it
+    globally so that LD_LIBRARY_PATH is not strictly needed."""
+    import ctypes  # noqa: PLC0415
+
+    for base in dict.fromkeys((sys.prefix, sys.exec_prefix)):
+        lib = os.path.join(base, "lib", "libmpi.so.12")
+        if os.path.exists(lib):
+            try:
+                ctypes.CDLL(lib, mode=ctypes.RTLD_GLOBAL)
+                return True
+            except OSError:
+                pass
+    return False
 
 
 def _new_lammps():
     from lammps import lammps  # noqa: PLC0415  (optional dependency)
 
-    return lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        return lammps(cmdargs=list(_CMDARGS))
+    except OSError:
+        if not _preload_libmpi():
+            raise
+        return lammps(cmdargs=list(_CMDARGS))
 
 
 def lammps_available() -> bool:
@@ -148,8 +172,7 @@ def run_lammps(
             f"timestep {dt!r}",
             "fix integ all nve",
             f"fix floor all wall/gran hooke {k!r} 0.0 {gn_wall!r} {gt_wall!r} {XMU!r} 1 yplane 0.0 NULL",
-            f"fix sides all wall/gran hooke {k!r} 0.0 {gs * gn_wall!r} {gs * gt_wall!r} {XMU!r} 1 "
-            f"xplane 0.0 {width!r}",
+            f"fix sides all wall/gran hooke {k!r} 0.0 {gs * gn_wall!r} {gs * gt_wall!r} {XMU!r} 1 xplane 0.0 {width!r}",
             "variable geff equal 1.0",
             "fix grav all gravity v_geff vector 0.0 -1.0 0.0",
             "fix twod all enforce2d",
@@ -214,15 +237,14 @@ def main(argv: list[str] | None = None) -> int:
     cases = [
         dict(n_grains=100, t_c=0.01, steps=20000),
         dict(n_grains=100, t_c=0.1, steps=20000),
-        dict(n_grains=1000, t_c=0.01, steps=5000),
+        dict(n_grains=1000, t_c=0.01, steps=20000),
     ]
     print(f"LAMMPS reference, 1 MPI rank, median of {repeats}")
     print(f"{'N':>6} {'t_c':>6} {'dt':>10} {'steps':>7} {'us/step':>9} {'particle-steps/s':>17} {'h_cm':>7}")
     for case in cases:
         r = _median_run(repeats, **case)
         print(
-            f"{r['n_grains']:>6} {r['t_c']:>6g} {r['dt']:>10.4g} {r['steps']:>7} "
-            f"{r['us_per_step']:>9.2f} {r['particle_steps_per_s']:>17.3e} {r['h_cm']:>7.2f}"
+            f"{r['n_grains']:>6} {r['t_c']:>6g} {r['dt']:>10.4g} {r['steps']:>7} {r['us_per_step']:>9.2f} {r['particle_steps_per_s']:>17.3e} {r['h_cm']:>7.2f}"
         )
     return 0
 
