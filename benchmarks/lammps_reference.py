@@ -123,9 +123,15 @@ def run_lammps(
     width_d0: float | None = None,
     *,
     skin_d0: float = DEFAULT_SKIN_D0,
+    positions=None,
+    velocities=None,
 ) -> dict:
     """Build the bed in LAMMPS, settle it (alpha = 0), then time ``steps``
-    steps of the shaking phase.  Returns timing and a sanity value h_cm."""
+    steps of the shaking phase.  Returns timing and a sanity value h_cm.
+
+    ``positions`` / ``velocities`` ((N, 2) sequences, mm and mm/cs) replace the
+    jittered-lattice start, so that another code's prepared bed can be timed from
+    the identical state (then pass ``settle_cs=0``)."""
     if width_d0 is None:
         width_d0 = WIDTH_D0_PER_100 * n_grains / 100.0
     width = width_d0 * D0
@@ -138,7 +144,9 @@ def run_lammps(
     else:
         dt = t_c / 50.0
 
-    pos = _initial_positions(n_grains, width, seed)
+    pos = _initial_positions(n_grains, width, seed) if positions is None else [(float(p[0]), float(p[1])) for p in positions]
+    if len(pos) != n_grains:
+        raise ValueError(f"{len(pos)} positions for {n_grains} grains")
     y_top_init = max(p[1] for p in pos) + D0
     # Fixed bottom (floor wall at y = 0), shrink-wrapped top with a generous
     # minimum, so the lid is never hit and the binned region stays small.
@@ -179,6 +187,10 @@ def run_lammps(
             "thermo 0",
         ]
         lmp.commands_list(cmds)
+        if velocities is not None:
+            v = lmp.numpy.extract_atom("v")
+            for a, (vx, vy) in enumerate(velocities):
+                v[a, 0], v[a, 1] = vx, vy
         masses = lmp.numpy.extract_atom("rmass")
         if abs(float(masses.min()) - M0) > 1e-12 or abs(float(masses.max()) - M0) > 1e-12:
             raise RuntimeError(f"unexpected disk mass {masses.min()}..{masses.max()}")
