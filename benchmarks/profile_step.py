@@ -1,0 +1,123 @@
+"""Where one Gear-5 step of the paper's bed spends its time (N = 100, t_c = 0.01 cs, α = 2).
+
+    python benchmarks/profile_step.py
+
+Each phase of a step is timed on its own, repeated in a compiled loop over the
+state of a shaken bed, and compared with the whole step (``Simulation.advance``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from vibrobed import ContactParameters, Container, Simulation
+from vibrobed.engine.forces import _pair_contact_forces
+from vibrobed.engine.integrators import _CORRECT_PREDICT
+from vibrobed.state import place_grains, settle
+
+REPS = 100_000
+
+
+@njit(error_model="numpy")
+def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
+    for _ in range(reps):
+        _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+
+
+@njit(error_model="numpy")
+def _collect(x, z, pi, pj, npairs, touching, reps):
+    m = 0
+    for _ in range(reps):
+        m = 0
+        for p in range(npairs):
+            i = pi[p]
+            j = pj[p]
+            dx = x[j] - x[i]
+            dz = z[j] - z[i]
+            touching[m] = p
+            m += dx * dx + dz * dz < 4.0
+    return m
+
+
+@njit(error_model="numpy")
+def _gather(x, z, vx, vz, pi, pj, m, touching, buf, reps):
+    for _ in range(reps):
+        for q in range(m):
+            p = touching[q]
+            i = pi[p]
+            j = pj[p]
+            buf[0, q] = x[j] - x[i]
+            buf[1, q] = z[j] - z[i]
+            buf[2, q] = vx[i] - vx[j]
+            buf[3, q] = vz[i] - vz[j]
+
+
+@njit(error_model="numpy")
+def _law(buf, work, m, k, dn, reps):
+    for _ in range(reps):
+        work[:, :m] = buf[:, :m]
+        _pair_contact_forces(work, m, k, dn, dn, 2.0, False)
+
+
+@njit(error_model="numpy")
+def _scatter(ax, az, pi, pj, m, touching, buf, reps):
+    for _ in range(reps):
+        for q in range(m):
+            p = touching[q]
+            i = pi[p]
+            j = pj[p]
+            ax[i] += buf[0, q]
+            az[i] += buf[1, q]
+            ax[j] -= buf[0, q]
+            az[j] -= buf[1, q]
+
+
+def main() -> None:
+    t_c, width = 0.01, 26.0
+    p = ContactParameters.from_restitution(0.9, t_c)
+    sim = Simulation(place_grains(100, width, 2.0, 1), contact=p, container=Container(width), dt=t_c / 50)
+    settle(sim, max_time=300)
+    shaken = Container.from_alpha(width, 1.1, 2.0, 1.0)
+    n = math.ceil(shaken.period / (t_c / 50))
+    sim.set_dt(shaken.period / n)
+    sim.set_container(shaken)
+    sim.advance(3 * n)
+    whole = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        sim.advance(n)
+        whole.append((time.perf_counter() - t0) / n * 1e6)
+    g = sim.g.copy()
+    x, z, vx, vz = g[0, 0], g[0, 1], g[1, 0] / sim.dt, g[1, 1] / sim.dt
+    pi, pj, npairs = sim._nl_i, sim._nl_j, int(sim._nl_n[0])
+    touching = np.zeros(pi.size, dtype=np.int64)
+    buf = np.zeros((4, pi.size))
+    work = np.zeros_like(buf)
+    acc = sim._acc.copy()
+    m = _collect(x, z, pi, pj, npairs, touching, 1)
+    phases = {
+        "Gear correct+predict+walls sweep": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
+        "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, r),
+        "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, r),
+        "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),
+        "scatter forces": lambda r: _scatter(acc[0], acc[1], pi, pj, m, touching, buf, r),
+    }
+    print(f"N = 100, t_c = {t_c} cs, alpha = 2: {npairs} listed pairs, {m} in contact")
+    print(f"whole step (Simulation.advance, median of 3 periods): {sorted(whole)[1]:.3f} us")
+    total = 0.0
+    for name, f in phases.items():
+        f(10)
+        t0 = time.perf_counter()
+        f(REPS)
+        us = (time.perf_counter() - t0) / REPS * 1e6
+        total += us
+        print(f"  {name:36s} {us:7.3f} us")
+    print(f"  {'sum of phases':36s} {total:7.3f} us (the rest: list rebuilds, time-dependent gravity, Python per chunk)")
+
+
+if __name__ == "__main__":
+    main()
