@@ -30,7 +30,7 @@ RUN_FLAGS = {
     "integrator": ("--integrator", "gear5 or verlet"),
     "dt_fraction": ("--dt-fraction", "dt = t_c / this"),
     "trajectory_every": ("--trajectory-every", "store a frame every this many series samples"),
-    "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (0: never)"),
+    "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (default 0: about once a minute)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()}
 
@@ -117,7 +117,13 @@ def cmd_run(args) -> int:
         config = read_toml(cfg_file)
         out = rdir
         if is_finished(out):
+            from .results import SUMMARY_FILE
+
+            summary = json.loads((out / SUMMARY_FILE).read_text())
             print(f"{out} already holds a finished result; nothing to do")
+            print(human_summary(summary, out))
+            if args.json:
+                print(json.dumps(summary))
             return 0
     else:
         config = _build_config(args)

@@ -23,6 +23,7 @@ from typing import Any
 from .state import max_grains_in_box
 
 MAX_LAYERS = 10_000
+OPERATIONAL = ("checkpoint_every",)  # settings that never change a run's result
 
 
 class ConfigError(ValueError):
@@ -75,7 +76,7 @@ class RunConfig:
     series_per_period: int = _f(20, "time-series samples per period", lo=1)
     displacement_periods: int = _f(10, "periods of the displacement map (Fig. 2)", lo=1)
     trajectory_every: int = _f(0, "store a trajectory frame every this many series samples (0 = none)", lo=0)
-    checkpoint_every: int = _f(10, "checkpoint every this many periods (0 = never)", lo=0)
+    checkpoint_every: int = _f(0, "checkpoint every this many periods (0 = about once a minute of wall time)", lo=0)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -104,8 +105,12 @@ class RunConfig:
         return json.dumps(self.to_dict(), sort_keys=True)
 
     def key(self) -> str:
-        """A short hash of the full config (identifies a run directory)."""
-        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+        """A short hash of the config (identifies a run directory).
+
+        Settings that do not change the result (how often to checkpoint) are left out.
+        """
+        d = {k: v for k, v in self.to_dict().items() if k not in OPERATIONAL}
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
     def replace(self, **changes) -> RunConfig:
         return from_mapping({**self.to_dict(), **changes})

@@ -10,8 +10,10 @@
 The time step is t_c/dt_fraction rounded down so that one period is a whole number
 of steps (a multiple of the sampling counts), so samples fall exactly on their phase.
 A run is fully determined by its config (which holds the seed). With a ``run_dir`` it
-writes a checkpoint every ``checkpoint_every`` periods (atomically) and can resume
-from it bit-identically.
+writes a checkpoint every ``checkpoint_every`` periods, or by default about once a
+minute of wall time (at a period boundary, atomically), and can resume from it
+bit-identically: the state is saved whole, and the neighbour list is rebuilt at
+every chunk boundary anyway, so the continuation repeats the same arithmetic.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from .simulation import Simulation
 from .state import place_grains, settle
 
 CHECKPOINT = "checkpoint.npz"
+AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
 
 
@@ -268,12 +271,17 @@ def run(
         runner.restore(ckpt)
     else:
         runner.prepare()
+    last_ckpt = time.perf_counter()
     while not runner.done():
         runner.advance_period()
         if progress is not None:
             progress("shake", runner.period, runner.total_periods)
-        if ckpt is not None and config.checkpoint_every and runner.period % config.checkpoint_every == 0 and not runner.done():
+        if ckpt is None or runner.done():
+            continue
+        k = config.checkpoint_every
+        if (k and runner.period % k == 0) or (not k and time.perf_counter() - last_ckpt >= AUTO_CHECKPOINT_SECONDS):
             runner.checkpoint(ckpt)
+            last_ckpt = time.perf_counter()
     result = runner.result()
     result.set_wall_time(time.perf_counter() - t_start)
     return result
