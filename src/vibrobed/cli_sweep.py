@@ -1,7 +1,142 @@
-"""Subcommands registered on the vibrobed command line (filled in by their issue)."""
+"""Subcommands ``vibrobed sweep``, ``vibrobed plot`` and ``vibrobed reproduce``.
+
+* ``vibrobed sweep WHAT --out DIR [--quick] [--scheduler ADDRESS|local] [--workers N]``:
+  WHAT is an experiment name (fig1, fig2, fig3, fig4, walls) or a TOML grid file.
+  Exit code 0 when every point finished, 1 when some point failed.
+* ``vibrobed plot DIR``: draw the figure that fits the sweep in DIR.
+* ``vibrobed reproduce [--out DIR] [--quick] [--scheduler ...] [--workers N]``: every
+  experiment, every figure, and REPORT.md / REPORT.html with a verdict per claim.
+
+Imports of numpy, xarray and matplotlib stay inside the functions (a fast ``--help``).
+"""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+
+def _workers(text: str) -> int:
+    from .cli import UsageError
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise UsageError(f"--workers: expected a positive integer, got {text!r}") from None
+    if n < 1:
+        raise UsageError(f"--workers: expected a positive integer, got {n}")
+    return n
+
+
+def _add_executor_args(p) -> None:
+    p.add_argument("--scheduler", metavar="ADDRESS|local", default=None,
+                   help="run on a Dask scheduler at ADDRESS, or 'local' for a Dask LocalCluster (default: a process pool)")
+    p.add_argument("--workers", metavar="N", type=str, default=None, help="number of worker processes (default: all CPUs)")
+
+
+def spec_for(what: str, quick: bool = False):
+    """The sweep spec named by WHAT: an experiment name or a TOML grid file."""
+    from .cli import UsageError
+    from .experiments import NAMES, experiment
+    from .sweep import read_grid_file
+
+    if what in NAMES:
+        return experiment(what, quick)
+    p = Path(what)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise UsageError(f"sweep: no such grid file: {p}")
+        if quick:
+            raise UsageError("sweep: --quick applies to the named experiments only, not to a grid file")
+        return read_grid_file(p)
+    return experiment(what, quick)  # raises ConfigError naming the known experiments
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    workers = _workers(args.workers) if args.workers is not None else None
+    spec = spec_for(args.what, args.quick)
+    out = Path(args.out)
+    n = len(list(spec.points()))
+    print(f"sweep {spec.name!r}: {n} runs ({' × '.join(f'{len(v)} {k}' for k, v in spec.grid.items())} × "
+          f"{len(spec.seeds)} seeds) into {out}", file=sys.stderr)
+    ds = run_sweep(spec, out, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
+    status = ds["status"].values.ravel().tolist()
+    ok = status.count("ok")
+    print(f"wrote {out / 'sweep.nc'} and {out / 'sweep.csv'} ({ok} of {len(status)} runs finished)")
+    if args.plot:
+        from .plots import plot_sweep
+
+        for p in plot_sweep(out):
+            print(f"wrote {p}")
+    import json
+
+    failed = json.loads(ds.attrs.get("failed", "[]"))
+    if failed:
+        print(f"{len(failed)} point(s) failed:")
+        for f in failed:
+            print(f"  {f}")
+    missing = status.count("missing")
+    if missing:
+        print(f"{missing} point(s) missing (not finished)")
+    return 0 if ok == len(status) else 1
+
+
+def cmd_plot(args) -> int:
+    from .cli import UsageError
+    from .plots import plot_sweep
+    from .sweep import SWEEP_FILE
+
+    d = Path(args.dir)
+    if not (d / SWEEP_FILE).exists():
+        raise UsageError(f"plot: {d} holds no sweep ({SWEEP_FILE} missing)")
+    if not (d / "sweep.nc").exists():
+        raise UsageError(f"plot: {d} holds no gathered results (sweep.nc missing; run the sweep first)")
+    for p in plot_sweep(d):
+        print(f"wrote {p}")
+    return 0
+
+
+def cmd_reproduce(args) -> int:
+    import json
+
+    from .report import reproduce
+
+    workers = _workers(args.workers) if args.workers is not None else None
+    out = Path(args.out)
+    mode = "quick" if args.quick else "full"
+    print(f"reproducing the paper ({mode} parameters) into {out}", file=sys.stderr)
+    report = reproduce(out, quick=args.quick, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
+    print(f"wrote {report} and {report.with_suffix('.html')}")
+    verdicts = json.loads((out / "verdicts.json").read_text())
+    for k, v in verdicts.items():
+        print(f"  claim {k}: {v['verdict']}")
+    meta = json.loads((out / "reproduce.json").read_text())
+    if meta.get("failed"):
+        print(f"{len(meta['failed'])} point(s) failed; see {report}")
+        return 1
+    return 0
+
 
 def add_parsers(sub) -> None:
-    """Add this module's subcommands to the ``vibrobed`` parser."""
+    """Add ``sweep``, ``plot`` and ``reproduce`` to the ``vibrobed`` parser."""
+    s = sub.add_parser("sweep", help="run a grid of configs × seeds (an experiment name or a TOML grid file)")
+    s.add_argument("what", metavar="WHAT", help="fig1, fig2, fig3, fig4, walls, or a grid file FILE.toml")
+    s.add_argument("--out", required=True, metavar="DIR", help="sweep directory (sweep.json, sweep.nc, sweep.csv, runs/)")
+    s.add_argument("--quick", action="store_true", help="the coarse smoke-test version of a named experiment")
+    _add_executor_args(s)
+    s.add_argument("--plot", action="store_true", help="draw the sweep's figure when done")
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("plot", help="draw the figure of a sweep directory (DIR/<figure>.png and .pdf)")
+    p.add_argument("dir", metavar="DIR")
+    p.set_defaults(func=cmd_plot)
+
+    r = sub.add_parser("reproduce", help="run every experiment of the paper, draw the figures, write REPORT.md/.html")
+    r.add_argument("--out", default="docs/paper", metavar="DIR", help="output directory (default: docs/paper)")
+    r.add_argument("--quick", action="store_true", help="coarse smoke-test versions of the experiments")
+    _add_executor_args(r)
+    r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.set_defaults(func=cmd_reproduce)

@@ -53,6 +53,21 @@ def contact_parameters(config: RunConfig) -> ContactParameters:
     )
 
 
+PREPARATION_FIELDS = (
+    "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
+    "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
+)
+
+
+def preparation_key(config: RunConfig) -> str:
+    """Hash of the settings that determine the settled bed (not the vibration or the measurement)."""
+    import hashlib
+    import json
+
+    d = {k: getattr(config, k) for k in PREPARATION_FIELDS}
+    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
 class Runner:
     """The state of a run in progress; ``run()`` drives it to the end."""
 
@@ -84,7 +99,9 @@ class Runner:
         self.sim: Simulation | None = None
 
     # -- preparation ----------------------------------------------------------------
-    def prepare(self) -> None:
+    def prepare(self, prepared_dir: Path | None = None) -> None:
+        """Place and settle the bed; with ``prepared_dir``, reuse (or store) the settled
+        state of an identical preparation (it does not depend on the vibration)."""
         c = self.config
         pos = place_grains(c.n_grains, self.width, self.d0, c.seed)
         sim = Simulation(
@@ -93,8 +110,17 @@ class Runner:
             skin=c.skin * self.d0,
         )
         t0 = time.perf_counter()
-        cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
-        self.settled, self.settle_time = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+        cache = Path(prepared_dir) / f"{preparation_key(c)}.npz" if prepared_dir is not None else None
+        if cache is not None and cache.exists():
+            with np.load(cache, allow_pickle=False) as z:
+                sim.set_state({"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)})
+                self.settled, self.settle_time = bool(z["settled"]), float(z["settle_time"])
+        else:
+            cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
+            self.settled, self.settle_time = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+            if cache is not None:
+                atomic_savez(cache, {"g": sim.g, "step": np.int64(sim.step), "dt": np.float64(sim.dt),
+                                     "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)})
         self.settle_seconds = time.perf_counter() - t0
         self.h_cm0 = sim.mean_height()
         self.rest_positions = sim.positions
@@ -257,12 +283,14 @@ def run(
     progress: Callable[[str, float, float], None] | None = None,
     run_dir: str | Path | None = None,
     resume: bool = False,
+    prepared_dir: str | Path | None = None,
 ) -> Result:
     """Run the protocol for ``config`` and return its :class:`Result`.
 
     ``progress(stage, done, total)`` is called after each period ("shake") and during
     settling ("settle"). With ``run_dir`` a checkpoint is kept there; with ``resume``
-    the run continues from it.
+    the run continues from it. With ``prepared_dir`` settled beds are shared between
+    runs that differ only in vibration or measurement (as the points of a sweep over α).
     """
     t_start = time.perf_counter()
     runner = Runner(config, progress)
@@ -270,7 +298,7 @@ def run(
     if resume and ckpt is not None and ckpt.exists():
         runner.restore(ckpt)
     else:
-        runner.prepare()
+        runner.prepare(Path(prepared_dir) if prepared_dir is not None else None)
     last_ckpt = time.perf_counter()
     while not runner.done():
         runner.advance_period()

@@ -35,6 +35,7 @@ from .results import SUMMARY_FILE, atomic_write_text, is_finished
 
 SWEEP_FILE = "sweep.json"
 ERROR_FILE = "error.json"
+PREPARED_DIR = "_prepared"  # settled beds shared by the runs of a runs directory
 NUMERIC_KEYS = (
     "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
     "v0", "v0_cm", "steps", "steps_per_s", "wall_time_s", "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall",
@@ -125,7 +126,7 @@ def run_point(config_json: str, run_dir: str) -> dict[str, Any]:
     atomic_write_text(d / "config.toml", to_toml(config))
     (d / ERROR_FILE).unlink(missing_ok=True)
     try:
-        result = run(config, run_dir=d, resume=True)
+        result = run(config, run_dir=d, resume=True, prepared_dir=d.parent / PREPARED_DIR)
         result.save(d)
         (d / "checkpoint.npz").unlink(missing_ok=True)
         return result.summary
@@ -174,6 +175,49 @@ def runs_dir_of(out: Path) -> Path:
     return Path(out) / "runs"
 
 
+def run_configs(
+    configs: list[RunConfig],
+    runs: Path,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+    on_point: Callable[[RunConfig, dict], None] | None = None,
+    desc: str = "runs",
+) -> int:
+    """Run every unfinished config (duplicates once) into ``runs/<key>/`` on one executor.
+
+    The longest runs go first, so the pool does not end on one straggler. Returns the
+    number of runs computed.
+    """
+    unique = {c.key(): c for c in configs}
+    todo = [c for c in unique.values() if not is_finished(run_dir_for(runs, c))]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(unique), initial=len(unique) - len(todo), unit="run", desc=desc)
+    if todo:
+        todo.sort(key=lambda c: -_cost(c))
+        with executor_for(scheduler, workers) as ex:
+            futures = {ex.submit(run_point, c.to_json(), str(run_dir_for(runs, c))): c for c in todo}
+            for fut in as_completed(futures):
+                summary = fut.result()
+                if on_point is not None:
+                    on_point(futures[fut], summary)
+                if bar is not None:
+                    bar.update(1)
+    if bar is not None:
+        bar.close()
+    return len(todo)
+
+
+def write_spec(spec: SweepSpec, out: Path, runs: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    meta = {**spec.to_dict(), "runs_dir": os.path.relpath(runs, out)}
+    atomic_write_text(out / SWEEP_FILE, json.dumps(meta, indent=2) + "\n")
+
+
 def run_sweep(
     spec: SweepSpec,
     out: str | Path,
@@ -187,34 +231,18 @@ def run_sweep(
     """Run every unfinished point of ``spec`` into ``out`` and gather ``sweep.nc``/``sweep.csv``.
 
     Runs live in ``runs_dir`` (default ``out/runs``); sweeps that share it share the
-    runs of identical configs. Returns the gathered dataset; failed points are listed
-    in ``ds.attrs['failed']``.
+    runs of identical configs. ``on_point(coords, summary)`` is called as each point
+    finishes. Returns the gathered dataset; failed points are listed in
+    ``ds.attrs['failed']``.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     runs = Path(runs_dir) if runs_dir is not None else out / "runs"
-    meta = {**spec.to_dict(), "runs_dir": os.path.relpath(runs, out)}
-    atomic_write_text(out / SWEEP_FILE, json.dumps(meta, indent=2) + "\n")
+    write_spec(spec, out, runs)
     points = list(spec.points())
-    todo = [(c, cfg) for c, cfg in points if not is_finished(run_dir_for(runs, cfg))]
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        bar = tqdm(total=len(points), initial=len(points) - len(todo), unit="run", desc=spec.name)
-    if todo:
-        # the longest runs first, so the pool does not end on one straggler
-        todo.sort(key=lambda p: -_cost(p[1]))
-        with executor_for(scheduler, workers) as ex:
-            futures = {ex.submit(run_point, cfg.to_json(), str(run_dir_for(runs, cfg))): c for c, cfg in todo}
-            for fut in as_completed(futures):
-                summary = fut.result()
-                if on_point is not None:
-                    on_point(futures[fut], summary)
-                if bar is not None:
-                    bar.update(1)
-    if bar is not None:
-        bar.close()
+    coords_of = {cfg.key(): c for c, cfg in points}
+    cb = None if on_point is None else (lambda cfg, summary: on_point(coords_of[cfg.key()], summary))
+    run_configs([cfg for _, cfg in points], runs, scheduler=scheduler, workers=workers, progress=progress,
+                on_point=cb, desc=spec.name)
     return gather(out, spec)
 
 

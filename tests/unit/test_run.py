@@ -69,3 +69,17 @@ def test_verlet_runs_and_differs_little(tiny_result):
     # the packing differs (settling is chaotic) but the bed has the same depth to well within a layer
     assert v["h_cm0"] == pytest.approx(tiny_result["h_cm0"], abs=0.5)
     assert v["integrator"] == "verlet"
+
+
+def test_prepared_bed_cache_is_bit_identical(tiny_result, tmp_path):
+    cfg = RunConfig(**TINY)
+    first = vibrobed.run(cfg, prepared_dir=tmp_path)  # settles and stores the bed
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    other_alpha = vibrobed.run(cfg.replace(alpha=1.5), prepared_dir=tmp_path)  # reuses it
+    assert len(list(tmp_path.glob("*.npz"))) == 1
+    fresh_other = vibrobed.run(cfg.replace(alpha=1.5))
+    for k in ("J", "sigma", "h_cm", "h_cm0", "v0"):
+        assert first[k] == tiny_result[k]
+        assert other_alpha[k] == fresh_other[k]
+    assert vibrobed.run(cfg.replace(seed=5), prepared_dir=tmp_path)["h_cm0"] != first["h_cm0"]
+    assert len(list(tmp_path.glob("*.npz"))) == 2

@@ -1,0 +1,765 @@
+"""The reproduction report: run the paper's experiments, draw the figures, judge the claims.
+
+:func:`reproduce` runs the five experiments of :mod:`vibrobed.experiments` (fig1, fig2,
+fig3, fig4, walls) into ``out/<name>/``, all sharing one runs directory ``out/runs``
+(identical configs run once), draws every figure (:mod:`vibrobed.plots`) and writes
+``out/REPORT.md`` and ``out/REPORT.html`` (figures inline). :func:`write_report`
+rebuilds the report from the sweeps already in ``out``.
+
+Each claim of SPEC §9 gets a verdict — reproduced / not reproduced / ambiguous —
+from a rule implemented here (``claim1`` … ``claim6``) and stated in the report; the
+functions take small xarray datasets, so each rule is testable on synthetic data.
+
+The statistics (SPEC §10): every number is a mean over seeds ± its standard error
+(sample standard deviation / sqrt(n)). "a > b" is established when
+a − b > k·sqrt(se_a² + se_b²) (k = 2, or 3 where one side was picked as the maximum or
+first crossing of a scan); right sign but below that → ambiguous; wrong sign → not
+reproduced. A claim with several parts is reproduced when every part is, not reproduced
+when any part is, ambiguous otherwise.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import os
+import platform
+import re
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .plots import MOVE_THRESHOLD_D0, Stat, log_crossing, stat_of
+
+REPRODUCED = "reproduced"
+NOT_REPRODUCED = "not reproduced"
+AMBIGUOUS = "ambiguous"
+VERDICTS = (REPRODUCED, NOT_REPRODUCED, AMBIGUOUS)
+
+K = 2.0  # significance of a pre-specified comparison, in combined standard errors
+K_SCAN = 3.0  # the same where one side is the maximum or first crossing of a scan (look-elsewhere)
+ONSET_MIN_RISE = 0.05  # onset also needs J − J_base > this × the largest mean J of Fig. 1
+ONSET_LARGE_OK = 1.25  # claim 2: large t_c starts "near α ≈ 1": α_c ≤ this (ambiguous up to ONSET_LARGE_MAX)
+ONSET_LARGE_MAX = 1.5
+ONSET_SMALL_MIN = 2.0  # realistic t_c starts "above α = 2": α_c > this (ambiguous down to ONSET_SMALL_AMBIG)
+ONSET_SMALL_AMBIG = 1.5
+LARGE_TC = 0.1  # "large t_c" of Fig. 1: t_c ≥ this
+MOVING = 1 / 3  # claim 4: a region convects if more than this fraction of its grains moved > 1 d0
+STILL = 0.2  # ... and is still if less than this fraction did
+SIGMA_BIG = 3.0  # claim 5: "σ ≫ 1" means σ > this at the smallest t_c
+
+CLAIMS = {
+    1: "J generally grows with α, and falls again at large α as the bed dilutes.",
+    2: "For large t_c convection starts near α ≈ 1; for t_c = 0.00316 cs it starts above α = 2.",
+    3: "At fixed α = 2, J decreases as t_c decreases.",
+    4: "At α = 2: t_c = 0.222 cs convects in the whole volume, 0.1 cs in the upper half, 0.01 cs shows only some "
+       "motion in the top layer.",
+    5: "The sharp rise of J with t_c coincides with σ dropping below about 1; σ ≫ 1 for realistic t_c.",
+    6: "The rolls come from the strong dissipation at the lateral walls: with wall factor 1 instead of 20, "
+       "convection weakens.",
+}
+
+
+# -- statistics and verdict algebra ----------------------------------------------------------
+@dataclass(frozen=True)
+class Comparison:
+    """Outcome of "a > b": the difference, its combined standard error, and the verdict."""
+
+    diff: float
+    se: float
+    k: float
+    verdict: str
+    note: str = ""
+
+    @property
+    def z(self) -> float:
+        return self.diff / self.se if self.se > 0 else (math.inf if self.diff > 0 else -math.inf if self.diff < 0 else 0.0)
+
+    def text(self) -> str:
+        if not math.isfinite(self.diff):
+            return f"no data ({self.note})" if self.note else "no data"
+        z = self.z
+        ztxt = f"{z:.1f}" if math.isfinite(z) else ("∞" if z > 0 else "−∞")
+        return f"Δ = {self.diff:.3g} ± {self.se:.2g} ({ztxt} s.e.; needs > {self.k:g})"
+
+
+def greater(a: Stat, b: Stat, k: float = K) -> Comparison:
+    """Is ``a`` > ``b``? Reproduced if a − b > k·sqrt(se_a² + se_b²); ambiguous if only the sign is right."""
+    if not (math.isfinite(a.mean) and math.isfinite(b.mean)):
+        return Comparison(math.nan, math.nan, k, AMBIGUOUS, "a value is missing")
+    diff = a.mean - b.mean
+    se_a = a.se if math.isfinite(a.se) else (0.0 if a.n == -1 else math.nan)
+    se_b = b.se if math.isfinite(b.se) else (0.0 if b.n == -1 else math.nan)
+    se = math.sqrt(se_a**2 + se_b**2)
+    if not math.isfinite(se):
+        return Comparison(diff, se, k, AMBIGUOUS if diff > 0 else NOT_REPRODUCED, "fewer than 2 seeds: no error bar")
+    if diff > k * se:
+        return Comparison(diff, se, k, REPRODUCED)
+    return Comparison(diff, se, k, AMBIGUOUS if diff > 0 else NOT_REPRODUCED)
+
+
+def constant(value: float) -> Stat:
+    """A threshold as a Stat without error (n = −1 marks an exact number)."""
+    return Stat(float(value), 0.0, -1)
+
+
+def combine(verdicts) -> str:
+    """All parts reproduced → reproduced; any part not reproduced → not reproduced; else ambiguous."""
+    v = list(verdicts)
+    if v and all(x == REPRODUCED for x in v):
+        return REPRODUCED
+    if any(x == NOT_REPRODUCED for x in v):
+        return NOT_REPRODUCED
+    return AMBIGUOUS
+
+
+def spearman(x, y) -> float:
+    """Spearman rank correlation (ties get their average rank); nan for < 3 points or a constant input."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    keep = np.isfinite(x) & np.isfinite(y)
+    x, y = x[keep], y[keep]
+    if len(x) < 3:
+        return math.nan
+    rx, ry = _ranks(x), _ranks(y)
+    if rx.std() == 0 or ry.std() == 0:
+        return math.nan
+    return float(np.corrcoef(rx, ry)[0, 1])
+
+
+def _ranks(v: np.ndarray) -> np.ndarray:
+    order = np.argsort(v, kind="stable")
+    ranks = np.empty(len(v))
+    ranks[order] = np.arange(len(v), dtype=float)
+    for u in np.unique(v):
+        tie = v == u
+        ranks[tie] = ranks[tie].mean()
+    return ranks
+
+
+def stats_along(da, dim: str) -> tuple[list[float], list[Stat]]:
+    """(coordinate values ascending, Stat over seeds at each) of a DataArray with dims (dim, seed)."""
+    xs = sorted(float(v) for v in da[dim].values)
+    return xs, [stat_of(da.sel({dim: x}).values) for x in xs]
+
+
+@dataclass
+class Verdict:
+    """A claim's verdict, the rule that gave it, and the evidence (a table and notes)."""
+
+    claim: int
+    verdict: str
+    rule: str
+    header: list[str] = field(default_factory=list)
+    rows: list[list[str]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    parts: dict[str, str] = field(default_factory=dict)
+    data: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def text(self) -> str:
+        return CLAIMS[self.claim]
+
+
+def _no_data(claim: int, rule: str, what: str) -> Verdict:
+    return Verdict(claim, AMBIGUOUS, rule, notes=[f"no data: {what}"], parts={"data": AMBIGUOUS})
+
+
+def _fmt(x: float, spec: str = ".3g") -> str:
+    return "—" if x is None or not math.isfinite(x) else format(x, spec)
+
+
+# -- claim 1 ---------------------------------------------------------------------------
+RULE1 = (f"For each t_c of Fig. 1: (a) rise — J at the α of the largest mean J exceeds J at the smallest α by "
+         f"> {K_SCAN:g} combined s.e. ({K_SCAN:g}, not {K:g}, because the maximum is picked from the scan); (b) fall — "
+         f"J at the largest α lies below that maximum by > {K_SCAN:g} s.e. Part (a) must hold for every t_c; part (b) "
+         f"for at least one t_c. If no t_c falls significantly, (b) is ambiguous (the grid may not reach dilution), "
+         f"never 'not reproduced'.")
+
+
+def claim1(ds) -> Verdict:
+    """J rises from the smallest α to its maximum for every t_c, and falls at the largest α for at least one."""
+    if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
+        return _no_data(1, RULE1, "the fig1 sweep (dims contact_time × alpha) is missing")
+    rows, rises, falls = [], [], []
+    for tc in sorted(ds["contact_time"].values.tolist(), reverse=True):
+        alphas, st = stats_along(ds["J"].sel(contact_time=tc), "alpha")
+        means = np.array([s.mean for s in st])
+        if not np.isfinite(means).any():
+            rises.append(AMBIGUOUS)
+            rows.append([f"{tc:g}", "—", "—", "no data", "no data"])
+            continue
+        i = int(np.nanargmax(means))
+        if i == 0:
+            rise = Comparison(0.0, 0.0, K_SCAN, NOT_REPRODUCED, "largest at the smallest α")
+        else:
+            rise = greater(st[i], st[0], K_SCAN)
+        rises.append(rise.verdict)
+        if i == len(st) - 1:
+            fall_v, fall_txt = AMBIGUOUS, "maximum at the largest α (no dilution within the grid)"
+        else:
+            fall = greater(st[i], st[-1], K_SCAN)
+            fall_v, fall_txt = fall.verdict, f"J(α={alphas[-1]:g}) = {st[-1].text()}: {fall.text()} → {fall.verdict}"
+        falls.append(fall_v)
+        rows.append([f"{tc:g}", f"{st[0].text()} (α={alphas[0]:g})", f"{st[i].text()} (α={alphas[i]:g})",
+                     f"{rise.text()} → {rise.verdict}", fall_txt])
+    part_a = combine(rises)
+    part_b = REPRODUCED if REPRODUCED in falls else AMBIGUOUS
+    return Verdict(1, combine([part_a, part_b]), RULE1,
+                   ["t_c [cs]", "J at smallest α", "largest mean J", "(a) rise", "(b) fall at the largest α"], rows,
+                   parts={"(a) rise with α": part_a, "(b) fall at large α": part_b})
+
+
+# -- claim 2 ---------------------------------------------------------------------------
+RULE2 = (f"Onset α_c(t_c): the smallest α of the grid where J exceeds the baseline J(smallest α) by > {K_SCAN:g} "
+         f"combined s.e. and by more than {ONSET_MIN_RISE:g} × the largest mean J of Fig. 1 (so a significant but "
+         f"negligible flux is not an onset). The onset lies between the previous grid point and α_c; α_c is quoted "
+         f"± half the spacing to its neighbouring grid points (grid resolution; no bootstrap). Large t_c "
+         f"(≥ {LARGE_TC:g} cs): α_c ≤ {ONSET_LARGE_OK:g} reproduced, ≤ {ONSET_LARGE_MAX:g} ambiguous, later or never "
+         f"not reproduced. The smallest t_c: α_c > {ONSET_SMALL_MIN:g} or no onset in a grid reaching above "
+         f"{ONSET_SMALL_MIN:g} reproduced; {ONSET_SMALL_AMBIG:g} < α_c ≤ {ONSET_SMALL_MIN:g} ambiguous; "
+         f"α_c ≤ {ONSET_SMALL_AMBIG:g} not reproduced.")
+
+
+def onset(alphas: list[float], stats: list[Stat], min_rise: float = 0.0, k: float = K_SCAN) -> int | None:
+    """Index of the first α whose J exceeds the baseline (index 0) by k s.e. and by ``min_rise``; None if none."""
+    base = stats[0]
+    for i in range(1, len(stats)):
+        c = greater(stats[i], base, k)
+        if c.verdict == REPRODUCED and c.diff > min_rise:
+            return i
+    return None
+
+
+def claim2(ds) -> Verdict:
+    """Onset near α ≈ 1 for large t_c, above α = 2 for the smallest t_c."""
+    if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
+        return _no_data(2, RULE2, "the fig1 sweep (dims contact_time × alpha) is missing")
+    tcs = sorted(ds["contact_time"].values.tolist(), reverse=True)
+    mean_all = ds["J"].mean("seed", skipna=True).values
+    jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
+    min_rise = ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0
+    large = [t for t in tcs if t >= LARGE_TC] or tcs[:1]
+    small = tcs[-1] if len(tcs) > 1 and tcs[-1] not in large else None
+    rows, parts, onsets = [], {}, {}
+    for tc in tcs:
+        alphas, st = stats_along(ds["J"].sel(contact_time=tc), "alpha")
+        i = onset(alphas, st, min_rise)
+        if i is None:
+            onsets[tc] = None
+            txt, bracket = f"none up to α = {alphas[-1]:g}", f"> {alphas[-1]:g}"
+        else:
+            lo = (alphas[i] - alphas[i - 1]) / 2
+            hi = (alphas[i + 1] - alphas[i]) / 2 if i + 1 < len(alphas) else lo
+            onsets[tc] = alphas[i]
+            txt = f"{alphas[i]:g} (−{lo:.2g}/+{hi:.2g})"
+            bracket = f"({alphas[i - 1]:g}, {alphas[i]:g}]"
+        role = "large" if tc in large else ("smallest" if tc == small else "—")
+        if tc in large:
+            a = onsets[tc]
+            v = NOT_REPRODUCED if a is None else REPRODUCED if a <= ONSET_LARGE_OK else AMBIGUOUS if a <= ONSET_LARGE_MAX else NOT_REPRODUCED
+            parts[f"large t_c = {tc:g}"] = v
+        elif tc == small:
+            a = onsets[tc]
+            if a is None:
+                v = REPRODUCED if alphas[-1] > ONSET_SMALL_MIN else AMBIGUOUS
+            else:
+                v = REPRODUCED if a > ONSET_SMALL_MIN else AMBIGUOUS if a > ONSET_SMALL_AMBIG else NOT_REPRODUCED
+            parts[f"smallest t_c = {tc:g}"] = v
+        else:
+            v = "(not judged)"
+        rows.append([f"{tc:g}", role, st[0].text(), txt, bracket, v])
+    notes = [f"minimum rise for an onset: {ONSET_MIN_RISE:g} × {_fmt(jmax)} = {_fmt(min_rise)} cells/sample"]
+    if small is None:
+        parts["smallest t_c"] = AMBIGUOUS
+        notes.append("the grid has no small t_c (< 0.1 cs) to test the second half of the claim")
+    return Verdict(2, combine(parts.values()), RULE2,
+                   ["t_c [cs]", "role", "baseline J (smallest α)", "onset α_c", "onset lies in", "verdict"], rows, notes,
+                   parts, data={"onsets": onsets})
+
+
+# -- claim 3 ---------------------------------------------------------------------------
+RULE3 = (f"Over the t_c of Fig. 4 (α = 2): the Spearman rank correlation ρ of mean J with t_c must be > 0, and J at "
+         f"the largest t_c must exceed J at the smallest by > {K:g} combined s.e. Both → reproduced; ρ ≤ 0 or the "
+         f"wrong sign of that difference → not reproduced; otherwise ambiguous.")
+
+
+def claim3(ds) -> Verdict:
+    """At fixed α, J decreases as t_c decreases."""
+    if ds is None or "contact_time" not in ds.dims or ds.sizes["contact_time"] < 2:
+        return _no_data(3, RULE3, "the fig4 sweep (dim contact_time, ≥ 2 values) is missing")
+    tcs, st = stats_along(ds["J"], "contact_time")
+    rho = spearman(tcs, [s.mean for s in st])
+    end = greater(st[-1], st[0], K)
+    if (math.isfinite(rho) and rho <= 0) or end.verdict == NOT_REPRODUCED:
+        v = NOT_REPRODUCED
+    elif math.isfinite(rho) and rho > 0 and end.verdict == REPRODUCED:
+        v = REPRODUCED
+    else:
+        v = AMBIGUOUS
+    rows = [[f"{t:g}", s.text(), str(s.n)] for t, s in zip(tcs, st)]
+    notes = [f"Spearman ρ(t_c, J) = {_fmt(rho, '.2f')} over {len(tcs)} t_c",
+             f"J(t_c = {tcs[-1]:g}) − J(t_c = {tcs[0]:g}): {end.text()} → {end.verdict}"]
+    return Verdict(3, v, RULE3, ["t_c [cs]", "J [cells/sample]", "seeds"], rows, notes,
+                   {"ρ > 0": REPRODUCED if rho > 0 else NOT_REPRODUCED if math.isfinite(rho) else AMBIGUOUS,
+                    "J(largest) > J(smallest)": end.verdict}, data={"rho": rho})
+
+
+# -- claim 4 ---------------------------------------------------------------------------
+RULE4 = (f"From the Fig. 2 runs (α = 2), per run: the fraction of grains displaced by more than "
+         f"{MOVE_THRESHOLD_D0:g} d0 over the map window (10 periods), in the lower and upper half of the bed (split at "
+         f"the median starting height), in the top layer (the round(L/d0) highest grains) and below it; then mean ± "
+         f"s.e. over seeds. A region 'convects' if its fraction is above {MOVING:.2g} (one grain in three), is 'still' "
+         f"if below {STILL:g} (one in five); in between it is partly mobile. These thresholds are our choice (the paper "
+         f"gives no numbers; we set them after looking at quick-run maps, before the full runs); each comparison "
+         f"with a threshold uses the {K:g}-s.e. rule. The largest t_c of Fig. 2 (0.222 cs) must convect in both "
+         f"halves; the middle one (0.1 cs) in the upper half with a still lower half; the smallest (0.01 cs) must be "
+         f"still below the top layer.")
+
+
+def fractions_dataset(source):
+    """Per-run mobile fractions of a fig2 sweep: Dataset (grid dims..., seed) with lower, upper, top, below_top, all."""
+    import xarray as xr
+
+    from .plots import load, run_mobile_fractions
+
+    data = load(source)
+    J = data.ds["J"]
+    keys = ("all", "lower", "upper", "top", "below_top")
+    arrays = {k: np.full(J.shape, np.nan) for k in keys}
+    for idx in np.ndindex(J.shape):
+        one = data.ds.isel(dict(zip(J.dims, idx)))
+        if str(one["status"].values) != "ok":
+            continue
+        f = run_mobile_fractions(data.runs / str(one["run_key"].values))
+        if f is not None:
+            for k in keys:
+                arrays[k][idx] = f[k]
+    ds = xr.Dataset({k: (J.dims, v) for k, v in arrays.items()}, coords={d: J[d].values for d in J.dims})
+    ds.attrs["displacement_periods"] = data.base.get("displacement_periods", 10)
+    return ds
+
+
+def claim4(fr) -> Verdict:
+    """Whole volume (largest t_c), upper half (middle), top layer only (smallest)."""
+    if fr is None or "contact_time" not in fr.dims:
+        return _no_data(4, RULE4, "the fig2 sweep (dim contact_time) or its displacement maps are missing")
+    tcs = sorted(fr["contact_time"].values.tolist(), reverse=True)
+    rows, parts = [], {}
+    st = {tc: {k: stat_of(fr[k].sel(contact_time=tc).values) for k in ("lower", "upper", "top", "below_top")} for tc in tcs}
+    for tc in tcs:
+        s = st[tc]
+        rows.append([f"{tc:g}", s["lower"].text(".2f"), s["upper"].text(".2f"), s["top"].text(".2f"),
+                     s["below_top"].text(".2f"), str(s["lower"].n)])
+    moving, still = constant(MOVING), constant(STILL)
+    checks = []
+    if len(tcs) >= 1:
+        a = tcs[0]
+        checks += [(f"t_c = {a:g}: lower half convects", greater(st[a]["lower"], moving)),
+                   (f"t_c = {a:g}: upper half convects", greater(st[a]["upper"], moving))]
+    if len(tcs) >= 3:
+        b = tcs[1]
+        checks += [(f"t_c = {b:g}: upper half convects", greater(st[b]["upper"], moving)),
+                   (f"t_c = {b:g}: lower half still", greater(still, st[b]["lower"]))]
+    if len(tcs) >= 2:
+        c = tcs[-1]
+        checks.append((f"t_c = {c:g}: still below the top layer", greater(still, st[c]["below_top"])))
+    for name, c in checks:
+        parts[name] = c.verdict
+    notes = [f"{name}: {c.text()} → {c.verdict}" for name, c in checks]
+    if len(tcs) < 3:
+        parts["three t_c"] = AMBIGUOUS
+        notes.append(f"only {len(tcs)} t_c in the sweep; the claim needs three (whole volume, upper half, top layer)")
+    dp = fr.attrs.get("displacement_periods", 10)
+    notes.append(f"map window: {dp} periods")
+    return Verdict(4, combine(parts.values()), RULE4,
+                   ["t_c [cs]", "lower half", "upper half", "top layer", "below top layer", "seeds"], rows, notes, parts)
+
+
+# -- claim 5 ---------------------------------------------------------------------------
+RULE5 = (f"Over the t_c of Fig. 4: t_σ = where mean σ first drops below 1 as t_c grows (log σ interpolated "
+         f"linearly in log t_c; the crossings of mean ± s.e. give its range); t_J = the geometric midpoint of the adjacent t_c pair "
+         f"with the largest ΔJ / Δlog t_c, which must itself be a rise of > {K:g} combined s.e. Coincidence: "
+         f"|log t_σ − log t_J| ≤ one grid step of that pair → reproduced, ≤ two steps → ambiguous, more (or σ never "
+         f"crossing 1 while J rises sharply) → not reproduced. Second part: σ at the smallest t_c > {SIGMA_BIG:g} "
+         f"({K:g}-s.e. rule).")
+
+
+def claim5(ds) -> Verdict:
+    """σ crossing 1 coincides with the sharpest rise of J in t_c; σ ≫ 1 at the smallest t_c."""
+    if ds is None or "contact_time" not in ds.dims or ds.sizes["contact_time"] < 3:
+        return _no_data(5, RULE5, "the fig4 sweep (dim contact_time, ≥ 3 values) is missing")
+    tcs, sj = stats_along(ds["J"], "contact_time")
+    _, ss = stats_along(ds["sigma"], "contact_time")
+    lt = np.log10(tcs)
+    mj = np.array([s.mean for s in sj])
+    slopes = np.diff(mj) / np.diff(lt)
+    parts, notes = {}, []
+    if np.isfinite(slopes).any():
+        i = int(np.nanargmax(slopes))
+        rise = greater(sj[i + 1], sj[i], K)
+        t_j = float(10 ** ((lt[i] + lt[i + 1]) / 2))
+        step = float(lt[i + 1] - lt[i])
+        notes.append(f"sharpest rise of J: between t_c = {tcs[i]:g} and {tcs[i + 1]:g} (t_J = {t_j:.3g} cs): "
+                     f"{rise.text()} → {rise.verdict}")
+    else:
+        rise, t_j, step = None, math.nan, math.nan
+    ms = [s.mean for s in ss]
+    cross = log_crossing(tcs, ms, 1.0, "down", ylog=True)
+    lo = log_crossing(tcs, [s.mean - (s.se if math.isfinite(s.se) else 0) for s in ss], 1.0, "down", ylog=True)
+    hi = log_crossing(tcs, [s.mean + (s.se if math.isfinite(s.se) else 0) for s in ss], 1.0, "down", ylog=True)
+    t_s = cross[0] if cross else math.nan
+    if cross:
+        rng = f" (mean ± s.e. cross at {_fmt(lo[0] if lo else math.nan)} … {_fmt(hi[0] if hi else math.nan)})"
+        notes.append(f"σ drops below 1 at t_σ = {t_s:.3g} cs{rng}" + (f"; further crossings at {cross[1:]}" if len(cross) > 1 else ""))
+    else:
+        side = "above" if np.nanmin(ms) > 1 else "below" if np.nanmax(ms) < 1 else "around"
+        notes.append(f"σ does not drop below 1 within the grid (σ stays {side} 1)")
+    if rise is None:
+        coincide = AMBIGUOUS
+    elif not cross:
+        coincide = NOT_REPRODUCED if rise.verdict == REPRODUCED else AMBIGUOUS
+    else:
+        gap = abs(math.log10(t_s) - math.log10(t_j)) / step
+        notes.append(f"|log t_σ − log t_J| = {gap:.2f} grid steps")
+        if gap <= 1:
+            coincide = REPRODUCED if rise.verdict == REPRODUCED else AMBIGUOUS
+        elif gap <= 2:
+            coincide = AMBIGUOUS
+        else:
+            coincide = NOT_REPRODUCED
+    parts["σ = 1 where J rises sharply"] = coincide
+    big = greater(ss[0], constant(SIGMA_BIG), K)
+    parts[f"σ(t_c = {tcs[0]:g}) > {SIGMA_BIG:g}"] = big.verdict
+    notes.append(f"σ(t_c = {tcs[0]:g}) − {SIGMA_BIG:g}: {big.text()} → {big.verdict}")
+    rows = [[f"{t:g}", a.text(), b.text(), str(a.n)] for t, a, b in zip(tcs, sj, ss)]
+    return Verdict(5, combine(parts.values()), RULE5, ["t_c [cs]", "J [cells/sample]", "σ", "seeds"], rows, notes, parts,
+                   data={"t_sigma": t_s, "t_J": t_j})
+
+
+# -- claim 6 ---------------------------------------------------------------------------
+RULE6 = (f"For each t_c of the walls sweep (0.222 and 0.1 cs, α = 2): J with the paper's lateral-wall factor (20) "
+         f"must exceed J with factor 1 by > {K:g} combined s.e. Every t_c → reproduced; J(1) ≥ J(20) at any t_c → not "
+         f"reproduced; otherwise ambiguous.")
+
+
+def claim6(ds) -> Verdict:
+    """J(wall factor 1) < J(wall factor 20) at each t_c."""
+    if ds is None or "wall_factor" not in ds.dims or ds.sizes["wall_factor"] < 2:
+        return _no_data(6, RULE6, "the walls sweep (dims wall_factor × contact_time) is missing")
+    wfs = sorted(ds["wall_factor"].values.tolist())
+    lo, hi = wfs[0], wfs[-1]
+    tcs = sorted(ds["contact_time"].values.tolist(), reverse=True) if "contact_time" in ds.dims else [None]
+    rows, parts = [], {}
+    for tc in tcs:
+        sel = ds["J"] if tc is None else ds["J"].sel(contact_time=tc)
+        a, b = stat_of(sel.sel(wall_factor=hi).values), stat_of(sel.sel(wall_factor=lo).values)
+        c = greater(a, b, K)
+        name = "all" if tc is None else f"t_c = {tc:g}"
+        parts[name] = c.verdict
+        rows.append([name, a.text(), b.text(), c.text(), c.verdict])
+    return Verdict(6, combine(parts.values()), RULE6,
+                   ["", f"J, wall factor {hi:g}", f"J, wall factor {lo:g}", "J(20) − J(1)", "verdict"], rows, parts=parts)
+
+
+# -- the report ------------------------------------------------------------------------
+def _sweep(out: Path, name: str):
+    from .sweep import load_sweep
+
+    p = out / name / "sweep.nc"
+    return load_sweep(out / name) if p.exists() else None
+
+
+def evaluate(out: str | Path) -> list[Verdict]:
+    """The verdicts of claims 1–6 from the sweeps in ``out`` (``out/fig1`` … ``out/walls``)."""
+    out = Path(out)
+    fig1 = _sweep(out, "fig1")
+    fig4 = _sweep(out, "fig4")
+    fr = fractions_dataset(out / "fig2") if (out / "fig2" / "sweep.nc").exists() else None
+    return [claim1(fig1), claim2(fig1), claim3(fig4), claim4(fr), claim5(fig4), claim6(_sweep(out, "walls"))]
+
+
+def machine_info() -> dict[str, Any]:
+    import numba
+
+    from . import __version__
+
+    return {
+        "vibrobed": __version__, "python": sys.version.split()[0], "numpy": np.__version__, "numba": numba.__version__,
+        "platform": platform.platform(), "processor": platform.processor() or platform.machine(),
+        "cpu_count": os.cpu_count(), "git_commit": _git_commit(),
+    }
+
+
+def _git_commit() -> str | None:
+    import subprocess
+
+    try:
+        r = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
+                           cwd=Path(__file__).parent)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return (r.stdout.strip() or None) if r.returncode == 0 else None
+
+
+FIGURE_CAPTIONS = {
+    "fig1": "Fig. 1 — convection strength J versus α for each t_c (mean ± s.e. over seeds; faint: single seeds).",
+    "fig2": "Fig. 2 — the bed at phase 0 and each grain's displacement over the map window, α = 2, one run per t_c "
+            "(fractions over all seeds in the panel titles).",
+    "fig3": "Fig. 3 — the flux field J̃(r) at α = 2, averaged over seeds, arrows ×4.",
+    "fig4": "Fig. 4 — (a) J and (b) σ versus t_c at α = 2; dotted: where mean σ crosses 1.",
+    "walls": "Lateral-wall dissipation factor 20 (paper) versus 1: J and σ at α = 2.",
+}
+FIGURE_CLAIMS = {"fig1": (1, 2), "fig2": (4,), "fig3": (4,), "fig4": (3, 5), "walls": (6,)}
+
+
+def _spec_rows(out: Path, names) -> list[list[str]]:
+    from .sweep import load_spec
+
+    rows = []
+    for name in names:
+        d = out / name
+        if not (d / "sweep.json").exists():
+            continue
+        spec = load_spec(d)
+        ds = _sweep(out, name)
+        st = ds["status"].values.ravel().tolist() if ds is not None else []
+        grid = "; ".join(f"{k} = {', '.join(f'{v:g}' for v in vals)}" for k, vals in spec.grid.items())
+        base = spec.base
+        fixed = ", ".join(f"{k} = {v:g}" if isinstance(v, int | float) else f"{k} = {v}" for k, v in base.items())
+        rows.append([name, grid, fixed, ", ".join(map(str, spec.seeds)), str(len(st)), str(st.count("ok")),
+                     str(st.count("failed")), str(st.count("missing"))])
+    return rows
+
+
+def _wall_text(seconds: float | None) -> str:
+    if seconds is None or not math.isfinite(seconds):
+        return "unknown"
+    h, rem = divmod(int(round(seconds)), 3600)
+    m, s = divmod(rem, 60)
+    return f"{seconds:.0f} s ({h} h {m:02d} min {s:02d} s)"
+
+
+def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> list[tuple]:
+    """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown and HTML."""
+    names = [n for n in ("fig1", "fig2", "fig3", "fig4", "walls") if (out / n).exists()]
+    mode = meta.get("mode", "unknown")
+    b: list[tuple] = [("h1", "Reproduction of Luding et al., Phys. Rev. E 50, R1762 (1994)")]
+    b.append(("p", "S. Luding, E. Clément, A. Blumen, J. Rajchenbach, J. Duran, \"Onset of convection in molecular "
+                   "dynamics simulations of grains\". This report is generated by `vibrobed reproduce`: every number "
+                   "and verdict below comes from the sweeps in this directory, by the rules stated with each claim."))
+    if mode != "full":
+        b.append(("p", f"**Parameters: {mode}.** These are not the paper's full runs (fewer points, periods or grains); "
+                       "the verdicts below are smoke tests of the pipeline, not a reproduction."))
+    b.append(("h2", "Verdicts"))
+    b.append(("table", ["claim (SPEC §9)", "verdict", "parts"],
+              [[f"{v.claim}. {v.text}", f"**{v.verdict}**", "; ".join(f"{k}: {p}" for k, p in v.parts.items())]
+               for v in verdicts]))
+    b.append(("h2", "Run"))
+    info = meta.get("machine", {})
+    b.append(("ul", [
+        f"parameters: **{mode}** (`{meta.get('command', 'vibrobed reproduce')}`)",
+        f"wall time of the whole reproduction: {_wall_text(meta.get('wall_time_s'))}; runs computed now: "
+        f"{meta.get('computed', '?')}, reused from earlier: {meta.get('reused', '?')}; summed run wall time "
+        f"{_fmt(meta.get('run_seconds', math.nan), '.0f')} s",
+        f"vibrobed {info.get('vibrobed', '?')} (git {info.get('git_commit') or 'unknown'}), Python {info.get('python', '?')}, "
+        f"numpy {info.get('numpy', '?')}, numba {info.get('numba', '?')}",
+        f"machine: {info.get('platform', '?')}, {info.get('processor', '?')}, {info.get('cpu_count', '?')} CPUs",
+        f"started {meta.get('started', '?')}; executor: {meta.get('scheduler') or 'local process pool'}, "
+        f"workers {meta.get('workers') or 'all CPUs'}",
+    ]))
+    b.append(("table", ["sweep", "grid", "fixed settings", "seeds", "runs", "ok", "failed", "missing"], _spec_rows(out, names)))
+    failed = meta.get("failed") or []
+    if failed:
+        b.append(("p", f"**{len(failed)} failed point(s)** (left out of every mean):"))
+        b.append(("ul", failed[:50]))
+    b.append(("h2", "Statistics"))
+    b.append(("p", f"Each value is the mean over seeds ± its standard error (sample s.d. / sqrt(n), n = number of "
+                   f"finished seeds; SPEC §10). A comparison \"a > b\" is **established** when a − b > k·sqrt(se_a² + "
+                   f"se_b²), with k = {K:g} for a pre-specified pair and k = {K_SCAN:g} where one side was picked from a "
+                   f"scan (a maximum or a first crossing). The right sign below that margin is **ambiguous**; the wrong "
+                   f"sign is **not reproduced**. A claim with several parts is reproduced when all parts are, not "
+                   f"reproduced when any is, ambiguous otherwise. With 3 seeds the standard error is itself uncertain "
+                   f"(by about ±50 %), so a 2-s.e. margin is a modest test; read the ambiguous verdicts as 'more seeds "
+                   f"needed'. J is in cells per sample (by default one sample per period, at phase 0, in cells that move "
+                   f"with the box); it is the norm of a noisy mean field, so it has a positive noise floor, which is why "
+                   f"onsets are measured against the small-α baseline. The paper's absolute values are not recoverable, "
+                   f"so every rule is about trends and thresholds."))
+    for v in verdicts:
+        b.append(("h2", f"Claim {v.claim}: {v.verdict}"))
+        b.append(("p", f"**Claim.** {v.text}"))
+        b.append(("p", f"**Rule.** {v.rule}"))
+        if v.rows:
+            b.append(("table", v.header, v.rows))
+        if v.notes:
+            b.append(("ul", v.notes))
+        b.append(("p", "**Verdict: " + v.verdict + "**" + (" (" + "; ".join(f"{k}: {p}" for k, p in v.parts.items()) + ")"
+                                                           if v.parts else "")))
+        for name, claims in FIGURE_CLAIMS.items():
+            if v.claim == claims[0] and (out / name / f"{name}.png").exists():
+                b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
+    return b
+
+
+def _inline_html(text: str) -> str:
+    t = html.escape(text)
+    t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
+    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
+    return t
+
+
+def _md_cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def render_markdown(blocks: list[tuple]) -> str:
+    lines: list[str] = []
+    for blk in blocks:
+        kind = blk[0]
+        if kind == "h1":
+            lines += [f"# {blk[1]}", ""]
+        elif kind == "h2":
+            lines += [f"## {blk[1]}", ""]
+        elif kind == "p":
+            lines += [blk[1], ""]
+        elif kind == "ul":
+            lines += [f"- {x}" for x in blk[1]] + [""]
+        elif kind == "table":
+            header, rows = blk[1], blk[2]
+            lines.append("| " + " | ".join(_md_cell(h) for h in header) + " |")
+            lines.append("|" + "---|" * len(header))
+            lines += ["| " + " | ".join(_md_cell(c) for c in r) + " |" for r in rows]
+            lines.append("")
+        elif kind == "img":
+            lines += [f"![{blk[2]}]({blk[1]})", "", f"*{blk[2]}*", ""]
+    return "\n".join(lines)
+
+
+def render_html(blocks: list[tuple], out: Path) -> str:
+    parts = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
+             "<title>vibrobed reproduction report</title>",
+             "<style>body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45}"
+             "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #bbb;padding:0.3em 0.5em;"
+             "vertical-align:top}th{background:#eee}img{max-width:100%}figure{margin:1.5em 0}"
+             "figcaption{font-style:italic;font-size:0.9em}code{background:#f4f4f4}</style></head><body>"]
+    for blk in blocks:
+        kind = blk[0]
+        if kind in ("h1", "h2"):
+            parts.append(f"<{kind}>{_inline_html(blk[1])}</{kind}>")
+        elif kind == "p":
+            parts.append(f"<p>{_inline_html(blk[1])}</p>")
+        elif kind == "ul":
+            parts.append("<ul>" + "".join(f"<li>{_inline_html(x)}</li>" for x in blk[1]) + "</ul>")
+        elif kind == "table":
+            head = "".join(f"<th>{_inline_html(h)}</th>" for h in blk[1])
+            body = "".join("<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in r) + "</tr>" for r in blk[2])
+            parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+        elif kind == "img":
+            data = base64.b64encode((out / blk[1]).read_bytes()).decode("ascii")
+            parts.append(f"<figure><img alt=\"{html.escape(blk[2])}\" src=\"data:image/png;base64,{data}\">"
+                         f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+META_FILE = "reproduce.json"
+
+
+def write_report(out: str | Path, meta: dict[str, Any] | None = None) -> Path:
+    """Judge the claims from the sweeps in ``out`` and write ``REPORT.md`` and ``REPORT.html``; returns the .md path."""
+    from .results import atomic_write_text
+
+    out = Path(out)
+    if meta is None:
+        p = out / META_FILE
+        meta = json.loads(p.read_text()) if p.exists() else {"machine": machine_info()}
+    verdicts = evaluate(out)
+    blocks = build_blocks(out, verdicts, meta)
+    atomic_write_text(out / "REPORT.md", render_markdown(blocks))
+    atomic_write_text(out / "REPORT.html", render_html(blocks, out))
+    atomic_write_text(out / "verdicts.json", json.dumps(
+        {str(v.claim): {"claim": v.text, "verdict": v.verdict, "parts": v.parts} for v in verdicts}, indent=2) + "\n")
+    return out / "REPORT.md"
+
+
+def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 4, transient: int = 1, seeds=(0, 1, 2)) -> dict:
+    """The five experiments shrunk to seconds per run (for tests and smoke checks; NOT the paper's system).
+
+    The α = 2 sweeps share their configs, so in one runs directory most points run once.
+    """
+    from .sweep import SweepSpec
+
+    base = dict(n_grains=n_grains, width=width, periods=periods, transient=transient, displacement_periods=min(10, periods))
+    a2 = {**base, "alpha": 2.0}
+    seeds = tuple(seeds)
+    return {
+        "fig1": SweepSpec("fig1", base, {"contact_time": [0.222, 0.1], "alpha": [1.0, 2.0, 3.0]}, seeds, figure="fig1"),
+        "fig2": SweepSpec("fig2", a2, {"contact_time": [0.222, 0.1, 0.0316]}, seeds, figure="fig2"),
+        "fig3": SweepSpec("fig3", a2, {"contact_time": [0.222, 0.1]}, seeds, figure="fig3"),
+        "fig4": SweepSpec("fig4", a2, {"contact_time": [0.0316, 0.1, 0.222]}, seeds, figure="fig4"),
+        "walls": SweepSpec("walls", a2, {"wall_factor": [20.0, 1.0], "contact_time": [0.222, 0.1]}, seeds, figure="walls"),
+    }
+
+
+def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: str | None = None,
+              workers: int | None = None, *, specs=None, progress: bool = True, mode: str | None = None) -> Path:
+    """Run fig1, fig2, fig3, fig4 and walls into ``out/<name>/`` (shared runs in ``out/runs``), plot, report.
+
+    ``specs``: replace the experiments (a dict name → SweepSpec, or a list of SweepSpecs);
+    claims are judged from the sweeps named fig1 … walls. Finished runs are reused, so an
+    interrupted reproduction resumes. Returns the path of ``REPORT.md``.
+    """
+    from .experiments import NAMES, experiment
+    from .plots import plot_sweep
+    from .sweep import gather, run_configs, write_spec
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if specs is None:
+        specs = {n: experiment(n, quick) for n in NAMES}
+        mode = mode or ("quick" if quick else "full")
+    elif not isinstance(specs, dict):
+        specs = {s.name: s for s in specs}
+    mode = mode or "custom"
+    started = time.strftime("%Y-%m-%d %H:%M:%S %Z")
+    t0 = time.perf_counter()
+    computed = [0]
+    failed: list[str] = []
+
+    # every point of every experiment on one executor, so both cores stay busy to the end
+    runs = out / "runs"
+    computed[0] = run_configs([cfg for spec in specs.values() for _, cfg in spec.points()], runs,
+                              scheduler=scheduler, workers=workers, progress=progress, desc="reproduce")
+    total = 0
+    for name, spec in specs.items():
+        write_spec(spec, out / name, runs)
+        ds = gather(out / name, spec)
+        total += int(ds["status"].size)
+        failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
+    for name in specs:
+        plot_sweep(out / name)
+    wall = time.perf_counter() - t0
+    per_run: dict[str, float] = {}  # runs shared between sweeps count once
+    for name in specs:
+        ds = _sweep(out, name)
+        if ds is not None:
+            for key, w in zip(ds["run_key"].values.ravel(), ds["wall_time_s"].values.ravel()):
+                if math.isfinite(w):
+                    per_run[str(key)] = float(w)
+    run_seconds = sum(per_run.values())
+    argv = " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "vibrobed" else ""
+    meta = {
+        "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": total - computed[0],
+        "run_seconds": run_seconds, "scheduler": scheduler, "workers": workers, "failed": failed,
+        "machine": machine_info(), "command": f"vibrobed {argv}" if argv else "vibrobed.report.reproduce(...)",
+    }
+    from .results import atomic_write_text
+
+    atomic_write_text(out / META_FILE, json.dumps(meta, indent=2) + "\n")
+    return write_report(out, meta)

@@ -1,0 +1,151 @@
+"""Figures: each renders from a tiny sweep, draws what it says (arrows, scales, axes), and the data helpers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vibrobed import plots
+from vibrobed.report import tiny_specs
+from vibrobed.results import Result
+from vibrobed.sweep import SweepSpec, load_sweep, run_sweep
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """The five experiments shrunk to seconds, in one directory shared by the test modules (runs are reused)."""
+    out = tmp_path_factory.getbasetemp() / "tiny_paper"
+    for name, spec in tiny_specs().items():
+        run_sweep(spec, out / name, runs_dir=out / "runs", progress=False, workers=2)
+    return out
+
+
+@pytest.mark.parametrize("name", plots.FIGURES)
+def test_each_figure_renders_png_and_pdf(tiny, name):
+    paths = plots.plot_sweep(tiny / name)
+    assert [p.name for p in paths] == [f"{name}.png", f"{name}.pdf"]
+    png, pdf = paths
+    assert png.read_bytes()[:8] == PNG_MAGIC and png.stat().st_size > 10_000
+    assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 5_000
+
+
+def test_fig1_one_curve_per_tc_with_seed_means(tiny):
+    ds = load_sweep(tiny / "fig1")
+    ax = plots.fig1(tiny / "fig1")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == [f"t_c = {tc:g} cs" for tc in sorted(ds["contact_time"].values, reverse=True)]
+    assert len(ax.containers) == ds.sizes["contact_time"]  # one errorbar container per t_c
+    # the first curve is the seed mean at the largest t_c, its error bars the standard error over seeds
+    tc = float(ds["contact_time"].max())
+    J = ds["J"].sel(contact_time=tc).values
+    line, _, (bars,) = ax.containers[0]
+    np.testing.assert_allclose(line.get_ydata(), J.mean(axis=-1))
+    half = np.array([abs(seg[1, 1] - seg[0, 1]) / 2 for seg in bars.get_segments()])
+    np.testing.assert_allclose(half, J.std(axis=-1, ddof=1) / math.sqrt(J.shape[-1]), rtol=1e-9)
+    assert "N = 20" in ax.get_title(loc="left") and "3 seeds" in ax.get_title(loc="left")
+    assert "α" in ax.get_xlabel() and "cells/sample" in ax.get_ylabel()
+
+
+def test_displacement_map_draws_true_diameter_circles_and_true_length_arrows(tiny):
+    ds = load_sweep(tiny / "fig2")
+    key = str(ds["run_key"].isel(contact_time=0, seed=0).values)
+    res = Result.load(tiny / "runs" / key)
+    ax = plots.displacement_map(res)
+    from matplotlib.collections import PatchCollection
+    from matplotlib.quiver import Quiver
+
+    (q,) = [c for c in ax.collections if isinstance(c, Quiver)]
+    assert q.scale == 1 and q.scale_units == "xy" and q.angles == "xy"
+    np.testing.assert_allclose(np.c_[q.U, q.V], res.dataset["map_displacement"].values)
+    np.testing.assert_allclose(q.XY, res.dataset["map_start"].values)
+    (circles,) = [c for c in ax.collections if isinstance(c, PatchCollection)]
+    assert len(circles.get_paths()) == res.config.n_grains
+    assert ax.get_aspect() == 1.0
+    walls = [line for line in ax.lines if len(line.get_xdata()) == 4]
+    assert walls and max(walls[0].get_xdata()) == pytest.approx(res.config.box_width)
+
+
+def test_fig3_is_the_seed_mean_field_drawn_four_times_longer(tiny):
+    ds = load_sweep(tiny / "fig3")
+    keys = ds["run_key"].isel(contact_time=0).values
+    runs = [tiny / "runs" / str(k) for k in keys]
+    mean = plots.mean_field(runs)
+    fields = [Result.load(r).dataset["flux"] for r in runs]
+    # cells a run never reached count as zero
+    nz = max(f.sizes["cell_z"] for f in fields)
+    manual = np.mean([np.pad(f.values, ((0, 0), (0, 0), (0, nz - f.sizes["cell_z"]))) for f in fields], axis=0)
+    np.testing.assert_allclose(mean.transpose("component", "cell_x", "cell_z").values, manual)
+    cell = 2.0
+    ax = plots.flux_field(mean, cell_size=cell, width=10.0)
+    from matplotlib.quiver import Quiver, QuiverKey
+
+    (q,) = [c for c in ax.collections if isinstance(c, Quiver)]
+    assert q.scale == pytest.approx(1 / (4 * cell))  # an arrow of J̃ = 0.25 cells/sample is one cell long
+    assert q.scale_units == "xy" and q.angles == "xy"
+    (key,) = [a for a in ax.artists if isinstance(a, QuiverKey)]
+    assert key.U == 0.25 and "0.25 cells/sample" in key.text.get_text()
+
+
+def test_fig4_log_tc_axis_and_sigma_one_line(tiny):
+    a, b = plots.fig4(tiny / "fig4")
+    assert a.get_xscale() == "log" and b.get_xscale() == "log"
+    assert any(np.allclose(line.get_ydata(), 1.0) for line in b.lines)
+    assert "t_c" in a.get_xlabel() and "[cs]" in a.get_xlabel()
+
+
+def test_walls_compares_both_wall_factors(tiny):
+    a, _ = plots.walls(tiny / "walls")
+    labels = [t.get_text() for t in a.get_legend().get_texts()]
+    assert labels == ["D̃/D = 20", "D̃/D = 1"]
+    assert [t.get_text() for t in a.get_xticklabels()] == ["t_c = 0.222 cs", "t_c = 0.1 cs"]
+
+
+def test_plot_sweep_guesses_the_figure_from_the_grid(tiny):
+    base = tiny_specs()["fig4"].base
+    cases = {
+        "fig4": SweepSpec("a", base, {"contact_time": [0.1, 0.222]}, (0, 1, 2)),
+        "walls": SweepSpec("b", base, {"wall_factor": [20.0, 1.0], "contact_time": [0.222]}, (0, 1, 2)),
+        "sweep": SweepSpec("c", {**{k: v for k, v in base.items() if k != "alpha"}, "contact_time": 0.222},
+                           {"alpha": [1.0, 2.0]}, (0,)),
+    }
+    computed = []
+    for expected, spec in cases.items():
+        d = tiny / f"guess_{spec.name}"
+        run_sweep(spec, d, runs_dir=tiny / "runs", progress=False, on_point=lambda c, s: computed.append(c))
+        assert computed == []  # every point is already in the shared runs
+        png, _ = plots.plot_sweep(d)
+        assert png.name == f"{expected}.png" and png.stat().st_size > 10_000
+
+
+def test_mobile_fractions_by_region():
+    # a 4 × 4 bed of d0 = 2 in a box of 4 d0: rows at z = 1, 3, 5, 7; only the top row and one grain below move
+    start = np.array([[1 + 2 * i, 1 + 2 * j] for j in range(4) for i in range(4)], dtype=float)
+    disp = np.zeros_like(start)
+    disp[start[:, 1] == 7] = [2.5, 0.0]  # > 1 d0
+    disp[0] = [0.0, 1.9]  # < 1 d0: does not count
+    disp[5] = [-3.0, 0.0]  # second row
+    f = plots.mobile_fractions(start, disp, diameter=2.0, width=8.0)
+    assert f["top"] == 1.0 and f["all"] == 5 / 16
+    assert f["lower"] == 1 / 8 and f["upper"] == 4 / 8
+    assert f["below_top"] == 1 / 12
+
+
+def test_log_crossing_and_seed_stats():
+    x = [0.01, 0.1, 1.0]
+    assert plots.log_crossing(x, [10.0, 2.0, 0.0], 1.0) == [pytest.approx(10 ** -0.5)]
+    assert plots.log_crossing(x, [10.0, 2.0, 1.5], 1.0) == []
+    assert plots.log_crossing(x, [0.0, 2.0, 0.5], 1.0, "up") == [pytest.approx(10 ** -1.5)]
+    assert plots.log_crossing(x, [100.0, 10.0, 0.1], 1.0, ylog=True) == [pytest.approx(10 ** -0.5)]  # log-log straight
+    s = plots.stat_of([1.0, 2.0, np.nan, 3.0])
+    assert (s.mean, s.n) == (2.0, 3) and s.se == pytest.approx(1 / math.sqrt(3))
+    assert math.isnan(plots.stat_of([4.0]).se) and plots.stat_of([]).n == 0
+    import xarray as xr
+
+    da = xr.DataArray([[1.0, 3.0], [2.0, np.nan]], dims=("alpha", "seed"))
+    mean, se, n = plots.seed_stats(da)
+    assert mean.values.tolist() == [2.0, 2.0] and n.values.tolist() == [2, 1]
+    assert se.values[0] == pytest.approx(1.0) and math.isnan(se.values[1])

@@ -1,0 +1,235 @@
+"""The report: each verdict rule on synthetic data both ways, and the whole report from tiny sweeps."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from vibrobed import report
+from vibrobed.plots import Stat
+from vibrobed.report import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
+
+SEEDS = [0, 1, 2]
+FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
+FIG1_ALPHA = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0]
+FIG4_TC = [0.00316, 0.00562, 0.01, 0.0178, 0.0316, 0.0562, 0.1, 0.178, 0.316]
+
+
+def _seeds(mean: np.ndarray, spread: float, rng) -> np.ndarray:
+    """Three seeds around ``mean`` (last axis = seed) with standard deviation ``spread``."""
+    return mean[..., None] + spread * rng.standard_normal(mean.shape + (len(SEEDS),))
+
+
+def fig1_ds(J_of, spread=0.05, seed=0):
+    """A synthetic Fig. 1 sweep: J_of(t_c, α) -> mean J."""
+    rng = np.random.default_rng(seed)
+    mean = np.array([[J_of(tc, a) for a in FIG1_ALPHA] for tc in FIG1_TC])
+    J = _seeds(mean, spread, rng)
+    return xr.Dataset({"J": (("contact_time", "alpha", "seed"), J)},
+                      coords={"contact_time": FIG1_TC, "alpha": FIG1_ALPHA, "seed": SEEDS})
+
+
+def fig4_ds(J_of, sigma_of, spread=0.05, seed=0):
+    rng = np.random.default_rng(seed)
+    J = _seeds(np.array([J_of(t) for t in FIG4_TC]), spread, rng)
+    s = _seeds(np.array([sigma_of(t) for t in FIG4_TC]), spread, rng)
+    return xr.Dataset({"J": (("contact_time", "seed"), J), "sigma": (("contact_time", "seed"), s)},
+                      coords={"contact_time": FIG4_TC, "seed": SEEDS})
+
+
+def paperlike_J(tc, a):
+    """Onset at α_c (≈ 1 for large t_c, above 2 for the smallest), a rise over Δα = 0.5, dilution above α = 3."""
+    onset = {0.141: 0.9, 0.1: 1.1, 0.0316: 1.6, 0.00316: 2.6}[tc]
+    strength = 1.0 if tc >= 0.1 else 0.5
+    return strength * min(1.0, max(0.0, (a - onset) / 0.5)) * (1.0 if a <= 3 else 0.4)
+
+
+# -- the verdict algebra -------------------------------------------------------------------
+def test_greater_and_combine():
+    assert report.greater(Stat(2.0, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == REPRODUCED
+    assert report.greater(Stat(1.1, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == AMBIGUOUS  # right sign, < 2 s.e.
+    assert report.greater(Stat(0.9, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == NOT_REPRODUCED
+    assert report.greater(Stat(1.0, math.nan, 1), Stat(0.5, 0.1, 3)).verdict == AMBIGUOUS  # one seed: no error bar
+    assert report.greater(Stat(0.5, 0.1, 3), report.constant(0.2)).verdict == REPRODUCED
+    assert report.combine([REPRODUCED, REPRODUCED]) == REPRODUCED
+    assert report.combine([REPRODUCED, AMBIGUOUS]) == AMBIGUOUS
+    assert report.combine([AMBIGUOUS, NOT_REPRODUCED, REPRODUCED]) == NOT_REPRODUCED
+    assert report.combine([]) == AMBIGUOUS
+    assert report.spearman([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)
+    assert report.spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
+    assert math.isnan(report.spearman([1, 2], [1, 2]))
+
+
+# -- claim 1 ---------------------------------------------------------------------------------
+def test_claim1_rise_and_fall():
+    v = report.claim1(fig1_ds(paperlike_J))
+    assert v.verdict == REPRODUCED and len(v.rows) == len(FIG1_TC)
+
+
+def test_claim1_flat_is_not_reproduced_and_no_fall_is_ambiguous():
+    assert report.claim1(fig1_ds(lambda tc, a: 1.0)).verdict != REPRODUCED
+    falling = report.claim1(fig1_ds(lambda tc, a: 4.0 - a))  # largest at the smallest α
+    assert falling.verdict == NOT_REPRODUCED and falling.parts["(a) rise with α"] == NOT_REPRODUCED
+    rising = report.claim1(fig1_ds(lambda tc, a: a))  # rises, never dilutes within the grid
+    assert rising.parts["(a) rise with α"] == REPRODUCED
+    assert rising.parts["(b) fall at large α"] == AMBIGUOUS and rising.verdict == AMBIGUOUS
+
+
+# -- claim 2 ---------------------------------------------------------------------------------
+def test_claim2_onsets_like_the_paper():
+    v = report.claim2(fig1_ds(paperlike_J))
+    assert v.verdict == REPRODUCED
+    assert v.data["onsets"][0.141] == 1.0 and v.data["onsets"][0.1] == 1.25
+    assert v.data["onsets"][0.00316] == 3.0  # first grid point clearly above baseline and the minimum rise
+
+
+def test_claim2_late_onset_for_large_tc_or_early_for_small_is_not_reproduced():
+    late = report.claim2(fig1_ds(lambda tc, a: max(0.0, a - 1.9)))  # every t_c starts near α = 2
+    assert late.verdict == NOT_REPRODUCED and late.parts["large t_c = 0.141"] == NOT_REPRODUCED
+    early = report.claim2(fig1_ds(lambda tc, a: max(0.0, a - 0.8)))  # the smallest t_c starts at α ≈ 1 too
+    assert early.parts["large t_c = 0.141"] == REPRODUCED
+    assert early.parts["smallest t_c = 0.00316"] == NOT_REPRODUCED and early.verdict == NOT_REPRODUCED
+
+
+def test_claim2_negligible_flux_is_not_an_onset():
+    # the smallest t_c rises at α = 1 significantly (tiny spread) but by 2 % of the largest J: no onset
+    def J(tc, a):
+        return paperlike_J(tc, a) if tc != 0.00316 else (0.02 if a >= 1 else 0.0)
+
+    v = report.claim2(fig1_ds(J, spread=1e-4))
+    assert v.data["onsets"][0.00316] is None and v.parts["smallest t_c = 0.00316"] == REPRODUCED
+
+
+# -- claim 3 ---------------------------------------------------------------------------------
+def test_claim3_J_falls_with_tc():
+    v = report.claim3(fig4_ds(lambda t: 2 + math.log10(t), lambda t: 1.0))
+    assert v.verdict == REPRODUCED and v.data["rho"] > 0.9
+
+
+def test_claim3_J_rising_as_tc_falls_or_flat():
+    v = report.claim3(fig4_ds(lambda t: -math.log10(t), lambda t: 1.0))
+    assert v.verdict == NOT_REPRODUCED
+    flat = report.claim3(fig4_ds(lambda t: 1.0, lambda t: 1.0, spread=0.3))
+    assert flat.verdict != REPRODUCED
+
+
+# -- claim 4 ---------------------------------------------------------------------------------
+def fractions(values: dict[float, dict[str, float]], spread=0.02, seed=0):
+    rng = np.random.default_rng(seed)
+    tcs = sorted(values, reverse=True)
+    keys = ("all", "lower", "upper", "top", "below_top")
+    data = {k: (("contact_time", "seed"), np.clip(_seeds(np.array([values[t][k] for t in tcs]), spread, rng), 0, 1))
+            for k in keys}
+    return xr.Dataset(data, coords={"contact_time": tcs, "seed": SEEDS})
+
+
+def _fr(lower, upper, top, below_top):
+    return {"all": (lower + upper) / 2, "lower": lower, "upper": upper, "top": top, "below_top": below_top}
+
+
+def test_claim4_whole_volume_upper_half_top_layer():
+    v = report.claim4(fractions({0.222: _fr(0.6, 0.9, 1.0, 0.7), 0.1: _fr(0.05, 0.7, 0.95, 0.3),
+                                 0.01: _fr(0.0, 0.15, 0.6, 0.02)}))
+    assert v.verdict == REPRODUCED and len(v.parts) == 5
+
+
+def test_claim4_all_still_or_all_moving_is_not_reproduced():
+    still = report.claim4(fractions({t: _fr(0.02, 0.05, 0.2, 0.03) for t in (0.222, 0.1, 0.01)}))
+    assert still.verdict == NOT_REPRODUCED and still.parts["t_c = 0.222: lower half convects"] == NOT_REPRODUCED
+    moving = report.claim4(fractions({t: _fr(0.8, 0.9, 1.0, 0.85) for t in (0.222, 0.1, 0.01)}))
+    assert moving.verdict == NOT_REPRODUCED and moving.parts["t_c = 0.01: still below the top layer"] == NOT_REPRODUCED
+
+
+# -- claim 5 ---------------------------------------------------------------------------------
+def _step(t, at):  # J jumps between the grid points around ``at``
+    return 0.2 if t < at else 2.0
+
+
+def test_claim5_sigma_crosses_one_where_J_jumps():
+    # σ ∝ 1/t_c crossing 1 at t_c ≈ 0.04; J jumps between 0.0316 and 0.0562; σ(0.00316) ≈ 13 ≫ 3
+    v = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.04 / t))
+    assert v.verdict == REPRODUCED
+    assert v.data["t_sigma"] == pytest.approx(0.04, rel=0.1)
+
+
+def test_claim5_far_apart_or_small_sigma_is_not_reproduced():
+    far = report.claim5(fig4_ds(lambda t: _step(t, 0.15), lambda t: 0.006 / t))  # σ = 1 at 0.006, J jumps at 0.15
+    assert far.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED and far.verdict == NOT_REPRODUCED
+    small = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.005 / t))  # σ(0.00316) ≈ 1.6 < 3
+    assert small.parts["σ(t_c = 0.00316) > 3"] == NOT_REPRODUCED
+    never = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 5.0))  # σ never drops below 1
+    assert never.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED
+
+
+# -- claim 6 ---------------------------------------------------------------------------------
+def walls_ds(J20, J1, spread=0.05, seed=0):
+    rng = np.random.default_rng(seed)
+    mean = np.array([J20, J1])  # (wall_factor, contact_time)
+    return xr.Dataset({"J": (("wall_factor", "contact_time", "seed"), _seeds(mean, spread, rng))},
+                      coords={"wall_factor": [20.0, 1.0], "contact_time": [0.222, 0.1], "seed": SEEDS})
+
+
+def test_claim6_weaker_without_wall_dissipation():
+    assert report.claim6(walls_ds([2.0, 1.5], [1.0, 0.5])).verdict == REPRODUCED
+
+
+def test_claim6_stronger_or_equal_without_wall_dissipation():
+    assert report.claim6(walls_ds([1.0, 0.5], [2.0, 1.5])).verdict == NOT_REPRODUCED
+    assert report.claim6(walls_ds([2.0, 1.52], [1.0, 1.5], spread=0.3)).verdict != REPRODUCED
+
+
+def test_missing_sweeps_give_ambiguous_verdicts():
+    for v in (report.claim1(None), report.claim2(None), report.claim3(None), report.claim4(None),
+              report.claim5(None), report.claim6(None)):
+        assert v.verdict == AMBIGUOUS and v.notes[0].startswith("no data")
+
+
+# -- the whole report from tiny sweeps ----------------------------------------------------
+@pytest.fixture(scope="module")
+def tiny_report(tmp_path_factory):
+    out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with the other modules: runs are reused
+    path = report.reproduce(out, specs=report.tiny_specs(), workers=2, progress=False, mode="tiny (test)")
+    return out, path
+
+
+def test_report_has_a_verdict_per_claim_and_inline_figures(tiny_report):
+    out, md_path = tiny_report
+    md = md_path.read_text()
+    for k in range(1, 7):
+        line = next(line for line in md.splitlines() if line.startswith(f"## Claim {k}: "))
+        assert line.split(": ", 1)[1] in VERDICTS
+    assert "**Rule.**" in md and md.count("**Rule.**") == 6
+    for name in ("fig1", "fig2", "fig3", "fig4", "walls"):
+        assert f"]({name}/{name}.png)" in md and (out / name / f"{name}.png").exists()
+    html = (out / "REPORT.html").read_text()
+    assert html.count("data:image/png;base64,") == 5 and "<table>" in html
+    verdicts = json.loads((out / "verdicts.json").read_text())
+    assert sorted(verdicts) == [str(k) for k in range(1, 7)] and all(v["verdict"] in VERDICTS for v in verdicts.values())
+
+
+def test_report_states_run_time_machine_and_parameters(tiny_report):
+    out, md_path = tiny_report
+    md = md_path.read_text()
+    meta = json.loads((out / "reproduce.json").read_text())
+    assert meta["wall_time_s"] > 0 and meta["machine"]["cpu_count"] >= 1 and meta["mode"] == "tiny (test)"
+    assert "wall time of the whole reproduction" in md and meta["machine"]["platform"] in md
+    assert "Parameters: tiny (test)" in md and "n_grains = 20" in md
+    # the mean ± s.e. in the claim 3 table are those of the fig4 sweep
+    from vibrobed.sweep import load_sweep
+
+    J = load_sweep(out / "fig4")["J"].sel(contact_time=0.222).values
+    assert f"| 0.222 | {J.mean():.3g} ± {J.std(ddof=1) / math.sqrt(3):.2g} | 3 |" in md
+
+
+def test_reproduce_again_recomputes_nothing(tiny_report):
+    out, _ = tiny_report
+    before = (out / "verdicts.json").read_text()
+    fig3 = report.tiny_specs()["fig3"]  # one sweep is enough (and quick to plot)
+    report.reproduce(out, specs=[fig3], workers=2, progress=False, mode="tiny (test)")
+    meta = json.loads((out / "reproduce.json").read_text())
+    assert meta["computed"] == 0 and meta["reused"] == len(list(fig3.points()))
+    assert (out / "verdicts.json").read_text() == before  # same runs, same verdicts
