@@ -11,7 +11,7 @@ from .config import ConfigError
 from .sweep import SweepSpec
 
 FIG1_CONTACT_TIMES = [0.141, 0.1, 0.0316, 0.00316]
-FIG1_ALPHAS = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0]
+FIG1_ALPHAS = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0]
 FIG2_CONTACT_TIMES = [0.222, 0.1, 0.01]
 FIG3_CONTACT_TIMES = [0.222, 0.1]
 FIG4_CONTACT_TIMES = [0.00316, 0.00562, 0.01, 0.0178, 0.0316, 0.0562, 0.1, 0.178, 0.316]
