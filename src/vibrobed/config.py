@@ -64,6 +64,8 @@ class RunConfig:
     transient: int = _f(20, "periods discarded before measuring", lo=0)
     settle_time: float = _f(500.0, "longest settling time before shaking", "cs", lo=0.0, lo_open=True)
     settle_tolerance: float = _f(1e-8, "rest: kinetic energy per grain below this × m0 g d0", lo=0.0, lo_open=True)
+    compaction_taps: int = _f(20, "periods of tapping (at compaction_alpha) between two settlings, to densify the rest state", lo=0)
+    compaction_alpha: float = _f(2.5, "dimensionless acceleration of the compaction taps", lo=0.0, lo_open=True)
     seed: int = _f(0, "random seed of the placement", lo=0)
     # numerics
     integrator: str = _f("gear5", "time integrator", choices=("gear5", "verlet"))

@@ -1,7 +1,10 @@
 """The protocol of one run (SPEC §6): prepare, settle, shake, measure.
 
 1. Place N grains without overlap (seeded) and let them settle at rest in the still
-   container; h_cm0 is then the centre-of-mass height above the bottom.
+   container; then (``compaction_taps`` > 0, default 20) tap the bed for that many
+   periods at ``compaction_alpha`` (default 2.5) and let it settle again, so that the
+   rest state is reasonably dense (SPEC §7: otherwise shaking compacts the loosely
+   poured bed and h_cm < h_cm0); h_cm0 is then the centre-of-mass height above the bottom.
 2. Start z0(t) = A0 sin(ω t) at phase 0 and discard ``transient`` periods.
 3. Measure over ``periods`` periods: the flux field sampled every T/k (default
    stroboscopically at phase 0), time averages of h_cm and ⟨v²⟩ over every step,
@@ -32,7 +35,7 @@ from .observables import FluxField, detachment_ratio
 from .params import ContactParameters
 from .results import Result, atomic_savez
 from .simulation import Simulation
-from .state import place_grains, settle
+from .state import compact, place_grains, settle
 
 CHECKPOINT = "checkpoint.npz"
 AUTO_CHECKPOINT_SECONDS = 60.0
@@ -56,6 +59,7 @@ def contact_parameters(config: RunConfig) -> ContactParameters:
 PREPARATION_FIELDS = (
     "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
     "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
+    "amplitude", "compaction_taps", "compaction_alpha",
 )
 
 
@@ -118,6 +122,13 @@ class Runner:
         else:
             cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
             self.settled, self.settle_time = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+            if c.compaction_taps:
+                tap = Container.from_alpha(self.width, c.amplitude, c.compaction_alpha, c.gravity)
+                t_tap = compact(sim, tap, c.compaction_taps)
+                sim.set_container(Container(self.width), step=0)
+                settled, t_again = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+                self.settled = self.settled and settled
+                self.settle_time += t_tap + t_again
             if cache is not None:
                 atomic_savez(cache, {"g": sim.g, "step": np.int64(sim.step), "dt": np.float64(sim.dt),
                                      "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)})

@@ -53,6 +53,18 @@ def place_grains(n: int, width: float, diameter: float, seed: int) -> np.ndarray
     return pos
 
 
+def compact(sim: Simulation, tapping, periods: int) -> float:
+    """Shake the bed with the vibration ``tapping`` (a Container) for ``periods`` periods.
+
+    Densifies a poured bed before its rest height is taken. The clock restarts at 0;
+    returns the time spent [cs].
+    """
+    sim.set_container(tapping, step=0)
+    steps = int(round(periods * tapping.period / sim.dt))
+    sim.advance(steps)
+    return steps * sim.dt
+
+
 def settle(
     sim: Simulation,
     *,

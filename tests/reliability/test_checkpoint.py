@@ -12,7 +12,8 @@ import pytest
 
 from vibrobed import Result
 
-ARGS = ["--tc", "0.1", "--grains", "30", "--width", "6", "--periods", "30", "--transient", "2",
+# long enough (about a second) that polling every 5 ms can kill it between any two periods
+ARGS = ["--tc", "0.05", "--grains", "30", "--width", "6", "--periods", "40", "--transient", "2",
         "--checkpoint-every", "1", "--quiet", "--json"]
 CLI = [sys.executable, "-m", "vibrobed.cli", "run"]
 
@@ -33,7 +34,7 @@ def reference(tmp_path_factory):
     return Result.load(out)
 
 
-@pytest.mark.parametrize("kill_after_period", [-1, 3, 17, 31])
+@pytest.mark.parametrize("kill_after_period", [-1, 3, 21, 39])
 def test_sigkill_then_resume_is_bit_identical(reference, tmp_path, kill_after_period):
     # -1: killed before the first checkpoint (while settling or in the first period)
     out = tmp_path / "run"

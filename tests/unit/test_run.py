@@ -83,3 +83,15 @@ def test_prepared_bed_cache_is_bit_identical(tiny_result, tmp_path):
         assert other_alpha[k] == fresh_other[k]
     assert vibrobed.run(cfg.replace(seed=5), prepared_dir=tmp_path)["h_cm0"] != first["h_cm0"]
     assert len(list(tmp_path.glob("*.npz"))) == 2
+
+
+def test_compaction_taps_densify_the_rest_state():
+    # poured beds of 60 grains, 3 seeds: tapping then resettling lowers the mean rest height
+    base = dict(n_grains=60, width=6.0, contact_time=0.05, periods=1, transient=0)
+    poured = [vibrobed.run(RunConfig(**base, seed=s, compaction_taps=0)) for s in range(3)]
+    tapped = [vibrobed.run(RunConfig(**base, seed=s)) for s in range(3)]
+    assert all(r["settled"] for r in poured + tapped)
+    assert np.mean([r["h_cm0"] for r in tapped]) < np.mean([r["h_cm0"] for r in poured])
+    # the settling time reported includes the taps (20 periods at alpha = 2.5)
+    period = 2 * math.pi / RunConfig(**base, alpha=2.5).omega
+    assert all(t["settle_time"] >= 20 * period for t in tapped)
