@@ -141,9 +141,6 @@ class Runner:
         self.sim = sim
 
     # -- shaking --------------------------------------------------------------------
-    def _measuring(self) -> bool:
-        return self.period >= self.config.transient
-
     def advance_period(self) -> None:
         c = self.config
         sim = self.sim
