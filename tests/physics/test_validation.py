@@ -8,9 +8,11 @@ import vibrobed
 
 @pytest.mark.slow
 def test_convection_weakens_with_shorter_contact_time():
-    # SPEC §9 claim 3 on the paper's bed (N = 100, alpha = 2), 3 seeds x 60 periods:
+    # SPEC §9 claims 3 and 5 on the paper's bed (N = 100, alpha = 2), 3 seeds x 60 periods:
     # mean J at t_c = 0.1 cs exceeds mean J at t_c = 0.01 cs by more than 3 combined
-    # standard errors over seeds, and sigma is larger at the shorter contact time.
+    # standard errors over seeds; at the realistic t_c = 0.00316 cs sigma >> 1 (above 3
+    # by 2 standard errors), while near t_c = 0.1 cs it is of order 1 (below 2).
+    # (sigma at t_c = 0.01 is not used: there one seed in three may compact, h_cm < h_cm0.)
     def stats(tc, key):
         vals = [vibrobed.run(vibrobed.RunConfig(contact_time=tc, periods=60, seed=s))[key] for s in range(3)]
         return np.mean(vals), np.std(vals, ddof=1) / np.sqrt(3)
@@ -19,5 +21,6 @@ def test_convection_weakens_with_shorter_contact_time():
     j_short, se_short = stats(0.01, "J")
     assert j_long - j_short > 3 * np.hypot(se_long, se_short)
     s_long, _ = stats(0.1, "sigma")
-    s_short, _ = stats(0.01, "sigma")
-    assert s_short > s_long
+    s_short, se = stats(0.00316, "sigma")
+    assert s_short - 2 * se > 3
+    assert s_long < 2

@@ -94,13 +94,13 @@ def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, 
     Rebuilds the pair list first if asked or if a grain moved more than skin/2.
     Returns (pair contacts, wall contacts).
     """
+    geff = -prm[P_G] + prm[P_ACC_AMP] * math.sin(prm[P_OMEGA] * t)
+    nw = wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err)
+    if err[0] != 0:  # a grain out of the box or NaN: never let it reach the cell list
+        return 0, nw
     half_skin = 0.5 * prm[P_SKIN]
     if force_rebuild or max_displacement_sq(x, z, ref) > half_skin * half_skin:
         _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err)
-    geff = -prm[P_G] + prm[P_ACC_AMP] * math.sin(prm[P_OMEGA] * t)
-    nw = wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err)
-    if err[0] != 0:
-        return 0, nw
     npc = pair_forces(x, z, vx, vz, vscale, ax, az, nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
     return npc, nw
 

@@ -15,7 +15,19 @@ reproducible bit for bit whenever lists are built at the same steps.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _cell_index(f, n):
+    """floor(f) clamped to 0 .. n − 1, with NaN and ±inf mapped into range."""
+    if not f > 0.0:
+        return 0
+    if f >= n - 1:
+        return n - 1
+    return int(f)
 
 
 @njit(cache=True, error_model="numpy")
@@ -28,20 +40,21 @@ def build_pairs(x, z, width, cutoff, head, nxt, pi, pj, ref):
     n = x.size
     ncx = max(1, int(width / cutoff))
     hx = width / ncx
-    zmin = z[0]
-    zmax = z[0]
-    for i in range(n):
-        zmin = min(zmin, z[i])
-        zmax = max(zmax, z[i])
-    ncz = int((zmax - zmin) / cutoff) + 1
+    zmin = math.inf
+    zmax = -math.inf
+    for i in range(n):  # finite heights only: a NaN must not reach a cell index
+        if abs(z[i]) < 1e12:
+            zmin = min(zmin, z[i])
+            zmax = max(zmax, z[i])
+    if zmin > zmax:
+        zmin = zmax = 0.0
     cap = head.size
-    if ncx * ncz > cap:
-        ncz = max(1, cap // ncx)
+    ncz = min(int((zmax - zmin) / cutoff) + 1, max(1, cap // ncx))
     for c in range(ncx * ncz):
         head[c] = -1
     for i in range(n):
-        cx = min(max(int(x[i] / hx), 0), ncx - 1)
-        cz = min(int((z[i] - zmin) / cutoff), ncz - 1)
+        cx = _cell_index(x[i] / hx, ncx)
+        cz = _cell_index((z[i] - zmin) / cutoff, ncz)
         c = cz * ncx + cx
         nxt[i] = head[c]
         head[c] = i
