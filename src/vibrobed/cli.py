@@ -305,6 +305,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("vibrobed: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `vibrobed show DIR | head`: the reader left, nothing to report
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":
