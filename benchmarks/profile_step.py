@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engine.forces import _pair_contact_forces
+from vibrobed.engine.forces import _pair_contact_forces, collect_contacts
 from vibrobed.engine.integrators import _CORRECT_PREDICT
 from vibrobed.state import place_grains, settle
 
@@ -32,14 +32,7 @@ def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
 def _collect(x, z, pi, pj, npairs, touching, reps):
     m = 0
     for _ in range(reps):
-        m = 0
-        for p in range(npairs):
-            i = pi[p]
-            j = pj[p]
-            dx = x[j] - x[i]
-            dz = z[j] - z[i]
-            touching[m] = p
-            m += dx * dx + dz * dz < 4.0
+        m = collect_contacts(x, z, pi, pj, npairs, 4.0, touching)
     return m
 
 

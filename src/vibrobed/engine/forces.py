@@ -138,6 +138,21 @@ def _pair_contact_forces(buf, m, k, dn, dt_, d0, clip):
         buf[1, q] = -fn * nz - ft * nx
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def collect_contacts(x, z, pi, pj, npairs, d02, touching):
+    """Store in ``touching`` the indices of the listed pairs closer than sqrt(d02); return
+    their number. Branch-free: the index is always written, the count advances on contact."""
+    m = 0
+    for p in range(npairs):
+        i = pi[p]
+        j = pj[p]
+        dx = x[j] - x[i]
+        dz = z[j] - z[i]
+        touching[m] = p
+        m += dx * dx + dz * dz < d02
+    return m
+
+
 @njit(cache=True, error_model="numpy")
 def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cidx):
     """Add the pair forces over the neighbour list; return the pair-contact count.
@@ -151,14 +166,7 @@ def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cid
     d0 = prm[P_DIAM]
     d02 = d0 * d0
     touching = cidx[0]
-    m = 0
-    for p in range(npairs):
-        i = pi[p]
-        j = pj[p]
-        dx = x[j] - x[i]
-        dz = z[j] - z[i]
-        touching[m] = p
-        m += dx * dx + dz * dz < d02
+    m = collect_contacts(x, z, pi, pj, npairs, d02, touching)
     min2 = 0.25 * d02
     for q in range(m):
         p = touching[q]
