@@ -102,7 +102,7 @@ def _build_config(args):
 
 
 def cmd_run(args) -> int:
-    from .protocol import run
+    from .protocol import CONFIG_FILE, run
     from .results import is_finished
     from .simulation import SimulationError
 
@@ -111,9 +111,9 @@ def cmd_run(args) -> int:
         from .config import read_toml
 
         rdir = Path(args.resume)
-        cfg_file = rdir / "config.toml"
+        cfg_file = rdir / CONFIG_FILE
         if not cfg_file.exists():
-            raise UsageError(f"--resume: {rdir} holds no run (config.toml missing)")
+            raise UsageError(f"--resume: {rdir} holds no run ({CONFIG_FILE} missing)")
         config = read_toml(cfg_file)
         out = rdir
         if is_finished(out):
@@ -128,14 +128,6 @@ def cmd_run(args) -> int:
     else:
         config = _build_config(args)
         out = Path(args.out) if args.out else None
-    if out is not None:
-        from .results import atomic_write_text
-
-        if not resume:
-            from .config import to_toml
-
-            out.mkdir(parents=True, exist_ok=True)
-            atomic_write_text(out / "config.toml", to_toml(config))
     _warn(config)
     progress, close = _progress_factory(args.quiet)
     try:
@@ -146,9 +138,6 @@ def cmd_run(args) -> int:
         return EXIT_BLOWUP
     finally:
         close()
-    if out is not None:
-        result.save(out)
-        (out / "checkpoint.npz").unlink(missing_ok=True)
     summary = result.summary
     print(human_summary(summary, out))
     if args.json:

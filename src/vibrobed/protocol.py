@@ -29,15 +29,16 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import RunConfig
+from .config import RunConfig, to_toml
 from .container import Container
 from .observables import FluxField, detachment_ratio
 from .params import ContactParameters
-from .results import Result, atomic_savez
+from .results import Result, atomic_savez, atomic_write_text
 from .simulation import Simulation
 from .state import compact, place_grains, settle
 
 CHECKPOINT = "checkpoint.npz"
+CONFIG_FILE = "config.toml"
 AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
 
@@ -296,13 +297,19 @@ def run(
     """Run the protocol for ``config`` and return its :class:`Result`.
 
     ``progress(stage, done, total)`` is called after each period ("shake") and during
-    settling ("settle"). With ``run_dir`` a checkpoint is kept there; with ``resume``
-    the run continues from it. With ``prepared_dir`` settled beds are shared between
+    settling ("settle"). With ``run_dir`` the run keeps its directory: the config
+    (``config.toml``) first, a checkpoint while it runs, the result (``result.nc``,
+    ``summary.json``) at the end, when the checkpoint is removed; with ``resume`` the
+    run continues from the checkpoint. With ``prepared_dir`` settled beds are shared between
     runs that differ only in vibration or measurement (as the points of a sweep over α).
     """
     t_start = time.perf_counter()
     runner = Runner(config, progress)
-    ckpt = Path(run_dir) / CHECKPOINT if run_dir is not None else None
+    rd = Path(run_dir) if run_dir is not None else None
+    if rd is not None:
+        rd.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(rd / CONFIG_FILE, to_toml(config))
+    ckpt = rd / CHECKPOINT if rd is not None else None
     if resume and ckpt is not None and ckpt.exists():
         runner.restore(ckpt)
     else:
@@ -320,4 +327,7 @@ def run(
             last_ckpt = time.perf_counter()
     result = runner.result()
     result.set_wall_time(time.perf_counter() - t_start)
+    if rd is not None:
+        result.save(rd)
+        ckpt.unlink(missing_ok=True)
     return result

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .config import FIELDS, ConfigError, RunConfig, from_mapping, to_toml
+from .config import FIELDS, ConfigError, RunConfig, from_mapping
 from .results import SUMMARY_FILE, atomic_write_text, is_finished
 
 SWEEP_FILE = "sweep.json"
@@ -122,14 +122,9 @@ def run_point(config_json: str, run_dir: str) -> dict[str, Any]:
 
     d = Path(run_dir)
     config = from_mapping(json.loads(config_json))
-    d.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(d / "config.toml", to_toml(config))
     (d / ERROR_FILE).unlink(missing_ok=True)
     try:
-        result = run(config, run_dir=d, resume=True, prepared_dir=d.parent / PREPARED_DIR)
-        result.save(d)
-        (d / "checkpoint.npz").unlink(missing_ok=True)
-        return result.summary
+        return run(config, run_dir=d, resume=True, prepared_dir=d.parent / PREPARED_DIR).summary
     except Exception as exc:  # a failed point is recorded, not fatal to the sweep
         msg = f"{type(exc).__name__}: {exc}"
         atomic_write_text(d / ERROR_FILE, json.dumps({"error": msg}) + "\n")
