@@ -111,14 +111,18 @@ class RunConfig:
 
         Settings that do not change the result (how often to checkpoint) are left out.
         """
-        d = {k: v for k, v in self.to_dict().items() if k not in OPERATIONAL}
-        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+        return settings_hash({k: v for k, v in self.to_dict().items() if k not in OPERATIONAL})
 
     def replace(self, **changes) -> RunConfig:
         return from_mapping({**self.to_dict(), **changes})
 
 
 FIELDS = {f.name: f for f in dataclasses.fields(RunConfig)}
+
+
+def settings_hash(settings: dict[str, Any]) -> str:
+    """A short, stable hash of a mapping of settings (keys sorted)."""
+    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
 
 def _range_text(m) -> str:

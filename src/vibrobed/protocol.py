@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import RunConfig, to_toml
+from .config import RunConfig, settings_hash, to_toml
 from .container import Container
 from .observables import FluxField, detachment_ratio
 from .params import ContactParameters
@@ -66,11 +66,7 @@ PREPARATION_FIELDS = (
 
 def preparation_key(config: RunConfig) -> str:
     """Hash of the settings that determine the settled bed (not the vibration or the measurement)."""
-    import hashlib
-    import json
-
-    d = {k: getattr(config, k) for k in PREPARATION_FIELDS}
-    return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+    return settings_hash({k: getattr(config, k) for k in PREPARATION_FIELDS})
 
 
 class Runner:
