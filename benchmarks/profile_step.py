@@ -15,8 +15,9 @@ import numpy as np
 from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engine.forces import _pair_contact_forces, collect_contacts
-from vibrobed.engine.integrators import _CORRECT_PREDICT
+from vibrobed.engine.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts
+from vibrobed.engine.fpenv import ftz_enter, ftz_exit
+from vibrobed.engine.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
 from vibrobed.state import place_grains, settle
 
 REPS = 100_000
@@ -24,8 +25,13 @@ REPS = 100_000
 
 @njit(error_model="numpy")
 def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
-    for _ in range(reps):
-        _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+    old = ftz_enter()  # as in the engine's kernels
+    for r in range(reps):
+        if r % OBS_EVERY == 0:  # the observables are sampled on every OBS_EVERY-th step
+            _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+        else:
+            _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+    ftz_exit(old)
 
 
 @njit(error_model="numpy")
@@ -37,36 +43,22 @@ def _collect(x, z, pi, pj, npairs, touching, reps):
 
 
 @njit(error_model="numpy")
-def _gather(x, z, vx, vz, pi, pj, m, touching, buf, reps):
+def _gather(x, z, vx, vz, pi, pj, m, touching, buf, err, reps):
     for _ in range(reps):
-        for q in range(m):
-            p = touching[q]
-            i = pi[p]
-            j = pj[p]
-            buf[0, q] = x[j] - x[i]
-            buf[1, q] = z[j] - z[i]
-            buf[2, q] = vx[i] - vx[j]
-            buf[3, q] = vz[i] - vz[j]
+        gather_contacts(x, z, vx, vz, 1.0, pi, pj, touching, m, buf, 1.0, err)
 
 
 @njit(error_model="numpy")
 def _law(buf, work, m, k, dn, reps):
     for _ in range(reps):
         work[:, :m] = buf[:, :m]
-        _pair_contact_forces(work, m, k, dn, dn, 2.0, False)
+        _pair_contact_forces(work, m, k, dn, dn, 2.0, -math.inf)
 
 
 @njit(error_model="numpy")
 def _scatter(ax, az, pi, pj, m, touching, buf, reps):
     for _ in range(reps):
-        for q in range(m):
-            p = touching[q]
-            i = pi[p]
-            j = pj[p]
-            ax[i] += buf[0, q]
-            az[i] += buf[1, q]
-            ax[j] -= buf[0, q]
-            az[j] -= buf[1, q]
+        scatter_contacts(ax, az, pi, pj, touching, m, buf)
 
 
 def main() -> None:
@@ -95,7 +87,7 @@ def main() -> None:
     phases = {
         "Gear correct+predict+walls sweep": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
         "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, r),
-        "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, r),
+        "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(3, dtype=np.int64), r),
         "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),
         "scatter forces": lambda r: _scatter(acc[0], acc[1], pi, pj, m, touching, buf, r),
     }

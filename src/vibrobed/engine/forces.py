@@ -36,14 +36,22 @@ _BIG = 1.0e12  # |coordinate| beyond which a grain counts as escaped [mm]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def normal_force(k, dn, delta, vn, clip):
-    """Normal force magnitude per unit mass, K δ + D_n v_n (Eqs. 1–2)."""
+def normal_force(k, dn, delta, vn, floor):
+    """Normal force magnitude per unit mass, K δ + D_n v_n (Eqs. 1–2), raised to at
+    least ``floor``: 0 clips the attraction at the end of a contact, −inf leaves it.
+    A select, not a branch (NaN passes through), so loops calling it vectorise."""
     f = k * delta + dn * vn
-    return max(f, 0.0) if clip else f
+    return floor if floor > f else f
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip):
+def force_floor(prm):
+    """The ``floor`` of :func:`normal_force` for this parameter set."""
+    return 0.0 if prm[P_CLIP] != 0.0 else -math.inf
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, floor):
     """Gravity plus the three wall forces on one grain: (a_x, a_z, wall contacts).
 
     Branch-free (selects), so the per-grain loop that calls it vectorises.
@@ -54,9 +62,9 @@ def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip):
     in_l = dl > 0.0
     in_r = dr > 0.0
     in_b = db > 0.0
-    fl = normal_force(k, dn_w, dl, -ux, clip)
-    fr = normal_force(k, dn_w, dr, ux, clip)
-    fb = normal_force(k, dn, db, -uz, clip)
+    fl = normal_force(k, dn_w, dl, -ux, floor)
+    fr = normal_force(k, dn_w, dr, ux, floor)
+    fb = normal_force(k, dn, db, -uz, floor)
     side = dt_w * uz
     fx = (fl if in_l else 0.0) - (fr if in_r else 0.0) - (dt_ * ux if in_b else 0.0)
     fz = geff + (fb if in_b else 0.0) - (side if in_l else 0.0) - (side if in_r else 0.0)
@@ -64,9 +72,10 @@ def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def out_of_box(x, z, width):
-    """True if a centre is outside the box (or NaN): the caller then classifies it."""
-    return (x < 0.0) | (x > width) | (z < 0.0) | (z >= _BIG) | (x != x) | (z != z)
+def inside_box(x, z, width):
+    """True if a centre is inside the box; False if outside or NaN (the caller then
+    classifies it with :func:`classify_escape`)."""
+    return (x >= 0.0) & (x <= width) & (z >= 0.0) & (z < _BIG)
 
 
 @njit(cache=True, error_model="numpy")
@@ -102,23 +111,23 @@ def wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err):
     fw = prm[P_WALL]
     rad = 0.5 * prm[P_DIAM]
     width = prm[P_WIDTH]
-    clip = prm[P_CLIP] != 0.0
+    floor = force_floor(prm)
     right = width - rad
     bad = False
     ncontact = 0
     for i in range(x.size):
-        fx, fz, nw = wall_accel(x[i], z[i], vx[i] * vscale, vz[i] * vscale, geff, k, dn, dt_, fw * dn, fw * dt_, rad, right, clip)
+        fx, fz, nw = wall_accel(x[i], z[i], vx[i] * vscale, vz[i] * vscale, geff, k, dn, dt_, fw * dn, fw * dt_, rad, right, floor)
         ax[i] = fx
         az[i] = fz
         ncontact += nw
-        bad |= out_of_box(x[i], z[i], width)
+        bad |= not inside_box(x[i], z[i], width)
     if bad:
         classify_escape(x, z, width, err)
     return ncontact
 
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
-def _pair_contact_forces(buf, m, k, dn, dt_, d0, clip):
+def _pair_contact_forces(buf, m, k, dn, dt_, d0, floor):
     """Vectorised force law over the m gathered contacts: buf rows (dx, dz, wx, wz) in,
     rows 0, 1 replaced by the acceleration (g_x, g_z) of the first grain of each pair."""
     for q in range(m):
@@ -132,7 +141,7 @@ def _pair_contact_forces(buf, m, k, dn, dt_, d0, clip):
         wz = buf[3, q]
         vn = wx * nx + wz * nz
         vt = wz * nx - wx * nz
-        fn = normal_force(k, dn, d0 - r, vn, clip)
+        fn = normal_force(k, dn, d0 - r, vn, floor)
         ft = dt_ * vt
         buf[0, q] = -fn * nx + ft * nz
         buf[1, q] = -fn * nz - ft * nx
@@ -153,6 +162,44 @@ def collect_contacts(x, z, pi, pj, npairs, d02, touching):
     return m
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, min2, err):
+    """Rows (dx, dz, wx, wz) of ``buf`` for the m collected contacts; flags an overlap
+    above d0/2 (squared distance below ``min2``) in ``err``."""
+    for q in range(m):
+        # indices read from memory are cast to unsigned: numba then skips the
+        # negative-index wraparound on every access (halves the cost of this loop)
+        p = np.uint64(touching[q])
+        i = np.uint64(pi[p])
+        j = np.uint64(pj[p])
+        dx = x[j] - x[i]
+        dz = z[j] - z[i]
+        buf[0, q] = dx
+        buf[1, q] = dz
+        buf[2, q] = (vx[i] - vx[j]) * vscale
+        buf[3, q] = (vz[i] - vz[j]) * vscale
+        if dx * dx + dz * dz < min2:
+            err[0] = ERR_OVERLAP
+            err[1] = i
+            err[2] = j
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def scatter_contacts(ax, az, pi, pj, touching, m, buf):
+    """Add the accelerations in rows 0, 1 of ``buf`` to the first grain of each
+    contact and subtract them from the second."""
+    for q in range(m):
+        p = np.uint64(touching[q])
+        i = np.uint64(pi[p])
+        j = np.uint64(pj[p])
+        gx = buf[0, q]
+        gz = buf[1, q]
+        ax[i] += gx
+        az[i] += gz
+        ax[j] -= gx
+        az[j] -= gz
+
+
 @njit(cache=True, error_model="numpy")
 def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cidx):
     """Add the pair forces over the neighbour list; return the pair-contact count.
@@ -167,30 +214,7 @@ def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cid
     d02 = d0 * d0
     touching = cidx[0]
     m = collect_contacts(x, z, pi, pj, npairs, d02, touching)
-    min2 = 0.25 * d02
-    for q in range(m):
-        p = touching[q]
-        i = pi[p]
-        j = pj[p]
-        dx = x[j] - x[i]
-        dz = z[j] - z[i]
-        buf[0, q] = dx
-        buf[1, q] = dz
-        buf[2, q] = (vx[i] - vx[j]) * vscale
-        buf[3, q] = (vz[i] - vz[j]) * vscale
-        if dx * dx + dz * dz < min2:
-            err[0] = ERR_OVERLAP
-            err[1] = i
-            err[2] = j
-    _pair_contact_forces(buf, m, prm[P_K], prm[P_DN], prm[P_DT], d0, prm[P_CLIP] != 0.0)
-    for q in range(m):
-        p = touching[q]
-        i = pi[p]
-        j = pj[p]
-        gx = buf[0, q]
-        gz = buf[1, q]
-        ax[i] += gx
-        az[i] += gz
-        ax[j] -= gx
-        az[j] -= gz
+    gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, 0.25 * d02, err)
+    _pair_contact_forces(buf, m, prm[P_K], prm[P_DN], prm[P_DT], d0, force_floor(prm))
+    scatter_contacts(ax, az, pi, pj, touching, m, buf)
     return m

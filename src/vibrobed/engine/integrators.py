@@ -20,8 +20,10 @@ State layout ``g[k, c, i]``: derivative order k, component c (0 = x, 1 = z), gra
 
 Subnormal floats: in free flight and in resting contacts the Gear corrections of the
 higher derivatives (and the velocities of a bed at rest) decay geometrically into
-subnormal numbers, which are ~100× slower on x86. The corrector flushes |g[k]| below
-``TINY`` = 1e-200 (in units of mm) to zero; that is 10²⁰⁰ below any physical scale.
+subnormal numbers, which are ~100× slower on x86. On x86-64 every kernel runs in the
+CPU's flush-to-zero mode (:mod:`.fpenv`), which costs nothing; elsewhere the
+corrector flushes |g[k]| below ``TINY`` = 1e-200 (in units of mm) to zero in software,
+10²⁰⁰ below any physical scale.
 
 ``obs`` accumulates per step: [steps, ⟨z⟩, ⟨v²⟩, |v_cm|²] (⟨⟩ = mean over grains).
 ``info`` returns [status, step, grain, grain2, pair contacts, wall contacts,
@@ -37,7 +39,6 @@ from numba import njit
 from .forces import (
     ERR_CAPACITY,
     P_ACC_AMP,
-    P_CLIP,
     P_DIAM,
     P_DN,
     P_DT,
@@ -48,14 +49,21 @@ from .forces import (
     P_WALL,
     P_WIDTH,
     classify_escape,
-    out_of_box,
+    force_floor,
+    inside_box,
     pair_forces,
     wall_accel,
     wall_and_field,
 )
+from .fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
 from .neighbours import build_pairs, max_displacement_sq
 
 TINY = 1.0e-200
+SOFT_FLUSH = not HARDWARE_FTZ  # a compile-time constant of the kernels
+# The time averages (⟨z⟩, ⟨v²⟩, |v_cm|²) are sampled on every OBS_EVERY-th step (by the
+# global step number, so chunking never changes which): with dt = t_c/50 that is
+# thousands of samples per period, and it keeps the accumulation off most sweeps.
+OBS_EVERY = 8
 # Reassociation and FMA contraction let the per-grain sweep vectorise, reductions
 # included; no 'nnan'/'ninf', so NaN and escape checks stay valid. Deterministic
 # for a given build.
@@ -72,7 +80,9 @@ N_INFO = 8
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _flush(v):
-    return v if abs(v) >= TINY else 0.0
+    if SOFT_FLUSH:
+        return v if abs(v) >= TINY else 0.0
+    return v
 
 
 @njit(cache=True, error_model="numpy")
@@ -140,17 +150,19 @@ def _gear_predict(r0, r1, r2, r3, r4, r5):
     )
 
 
-def _make_gear_pass(do_correct: bool, do_predict: bool):
+def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
     """Compile one specialisation of the per-grain sweep (the flags must be
     compile-time constants, or the loop does not vectorise)."""
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def gear_pass(g, acc, ref, h2, inv_dt, geff, prm, obs):
         """One vectorised sweep over the grains: correct (from ``acc``), accumulate the
-        observables, predict the next step, and set ``acc`` to gravity + wall forces there.
+        observables (if ``do_obs``), predict the next step, and set ``acc`` to gravity +
+        wall forces there.
 
-        Returns (wall contacts, whether a grain moved more than skin/2 since the list
-        was built, whether a grain is out of the box).
+        Returns (wall contacts, alarm): the alarm is raised when a grain moved more
+        than skin/2 since the list was built, or is out of the box or NaN; the caller
+        then tells which (:func:`.forces.classify_escape`).
         """
         n = g.shape[2]
         k = prm[P_K]
@@ -162,11 +174,10 @@ def _make_gear_pass(do_correct: bool, do_predict: bool):
         rad = 0.5 * prm[P_DIAM]
         width = prm[P_WIDTH]
         right = width - rad
-        clip = prm[P_CLIP] != 0.0
+        floor = force_floor(prm)
         half_skin2 = (0.5 * prm[P_SKIN]) ** 2
         nw = 0
-        moved = False
-        bad = False
+        alarm = False
         sz = 0.0
         sv2 = 0.0
         svx = 0.0
@@ -177,24 +188,26 @@ def _make_gear_pass(do_correct: bool, do_predict: bool):
             if do_correct:
                 x0, x1, x2, x3, x4, x5 = _gear_correct(x0, x1, x2, x3, x4, x5, h2 * acc[0, i] - x2)
                 z0, z1, z2, z3, z4, z5 = _gear_correct(z0, z1, z2, z3, z4, z5, h2 * acc[1, i] - z2)
-                sz += z0
-                sv2 += x1 * x1 + z1 * z1
-                svx += x1
-                svz += z1
+                if do_obs:
+                    sz += z0
+                    sv2 += x1 * x1 + z1 * z1
+                    svx += x1
+                    svz += z1
             if do_predict:
                 x0, x1, x2, x3, x4, x5 = _gear_predict(x0, x1, x2, x3, x4, x5)
                 z0, z1, z2, z3, z4, z5 = _gear_predict(z0, z1, z2, z3, z4, z5)
-                fx, fz, nwi = wall_accel(x0, z0, x1 * inv_dt, z1 * inv_dt, geff, k, dn, dt_, dn_w, dt_w, rad, right, clip)
+                fx, fz, nwi = wall_accel(x0, z0, x1 * inv_dt, z1 * inv_dt, geff, k, dn, dt_, dn_w, dt_w, rad, right, floor)
                 acc[0, i] = fx
                 acc[1, i] = fz
                 nw += nwi
                 ddx = x0 - ref[0, i]
                 ddz = z0 - ref[1, i]
-                moved |= ddx * ddx + ddz * ddz > half_skin2
-                bad |= out_of_box(x0, z0, width)
+                # NaN compares false, so "not within" also catches a NaN grain
+                within = (ddx * ddx + ddz * ddz <= half_skin2) & inside_box(x0, z0, width)
+                alarm |= not within
             g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i] = x0, x1, x2, x3, x4, x5
             g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i] = z0, z1, z2, z3, z4, z5
-        if do_correct:
+        if do_obs:
             inv_n = 1.0 / n
             vx_cm = svx * inv_n * inv_dt
             vz_cm = svz * inv_n * inv_dt
@@ -202,14 +215,16 @@ def _make_gear_pass(do_correct: bool, do_predict: bool):
             obs[1] += sz * inv_n
             obs[2] += sv2 * inv_n * inv_dt * inv_dt
             obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
-        return nw, moved, bad
+        return nw, alarm
 
     return gear_pass
 
 
-_PREDICT = _make_gear_pass(False, True)
-_CORRECT_PREDICT = _make_gear_pass(True, True)
-_CORRECT = _make_gear_pass(True, False)
+_PREDICT = _make_gear_pass(False, True, False)
+_CORRECT_PREDICT = _make_gear_pass(True, True, False)
+_CORRECT_OBS_PREDICT = _make_gear_pass(True, True, True)
+_CORRECT_OBS = _make_gear_pass(True, False, True)
+_CORRECT = _make_gear_pass(True, False, False)
 
 
 @njit(cache=True, error_model="numpy")
@@ -219,6 +234,13 @@ def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf,
     The corrector of step s and the predictor (with wall forces) of step s + 1 run in
     one fused sweep over the grains; pair forces follow in a second loop.
     """
+    old = ftz_enter()
+    _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info)
+    ftz_exit(old)
+
+
+@njit(cache=True, error_model="numpy")
+def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
     inv_dt = 1.0 / dt
     h2 = 0.5 * dt * dt
     err = info[1:4].copy()
@@ -231,22 +253,28 @@ def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf,
     z = g[0, 1]
     npc = 0
     t = (step0 + 1) * dt
-    nw, moved, bad = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
+    nw, alarm = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
     for s in range(n_steps):
         step = step0 + s + 1
-        if bad:
-            classify_escape(x, z, width, err)
-        else:
-            if s == 0 or moved:
+        if alarm:
+            classify_escape(x, z, width, err)  # records an escaped or NaN grain, if any
+        if err[0] == 0:
+            if s == 0 or alarm:
                 _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err)
             npc = pair_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
         if err[0] != 0:
             _report(info, err, step, npc, nw, s)
             info[7] = nl_n[1]
             return
+        sample = step % OBS_EVERY == 0
         if s < n_steps - 1:
-            t = (step + 1) * dt
-            nw, moved, bad = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
+            geff = -grav + acc_amp * math.sin(omega * ((step + 1) * dt))
+            if sample:
+                nw, alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
+            else:
+                nw, alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
+        elif sample:
+            _CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
         else:
             _CORRECT(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
     _report(info, err, step0 + n_steps, npc, nw, n_steps)
@@ -256,6 +284,13 @@ def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf,
 @njit(cache=True, error_model="numpy")
 def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
     """Advance the velocity-Verlet state ``g`` (6, 2, N) by ``n_steps`` steps."""
+    old = ftz_enter()
+    _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info)
+    ftz_exit(old)
+
+
+@njit(cache=True, error_model="numpy")
+def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
     n = g.shape[2]
     hdt = 0.5 * dt
     err = info[1:4].copy()
@@ -312,6 +347,8 @@ def accelerations_at(x, z, vx, vz, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf
     """One force evaluation (fresh pair list) for initialising an integrator."""
     err = info[1:4].copy()
     err[:] = 0
+    old = ftz_enter()
     npc, nw = evaluate(x, z, vx, vz, 1.0, acc[0], acc[1], t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, True)
+    ftz_exit(old)
     _report(info, err, 0, npc, nw, 0)
     info[7] = nl_n[1]
