@@ -81,18 +81,20 @@ def settled_paper_bed(t_c: float, seed: int = 1) -> np.ndarray:
 def time_vibrobed(positions: np.ndarray, width: float, t_c: float, steps: int, integrator: str) -> dict:
     p = ContactParameters.from_restitution(EPS, t_c)
     dt, per_period = shaking_dt(t_c)
+    # memory: traced over construction and the first chunk, then tracing stops (it
+    # would add ~25 us of Python overhead to every advance() call of the timing)
     tracemalloc.start()
     sim = Simulation(positions, contact=p, container=Container.from_alpha(width, A0, ALPHA, G), dt=dt, integrator=integrator)
     chunk = per_period // 20  # as a run samples its time series
     sim.advance(chunk)  # compile (cached) and warm up
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
     t0 = time.perf_counter()
     done = 0
     while done < steps:
         sim.advance(chunk)
         done += chunk
     wall = time.perf_counter() - t0
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
     n = len(positions)
     return {"us_per_step": wall / done * 1e6, "psps": n * done / wall, "steps": done, "peak_bytes": peak, "h_cm": sim.mean_height()}
 

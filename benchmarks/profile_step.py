@@ -9,6 +9,7 @@ state of a shaken bed, and compared with the whole step (``Simulation.advance``)
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
@@ -35,10 +36,10 @@ def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
 
 
 @njit(error_model="numpy")
-def _collect(x, z, pi, pj, npairs, touching, reps):
+def _collect(x, z, pi, pj, npairs, touching, mask, reps):
     m = 0
     for _ in range(reps):
-        m = collect_contacts(x, z, pi, pj, npairs, 4.0, touching)
+        m = collect_contacts(x, z, pi, pj, npairs, 4.0, touching, mask)
     return m
 
 
@@ -62,7 +63,7 @@ def _scatter(ax, az, pi, pj, m, touching, buf, reps):
 
 
 def main() -> None:
-    t_c, width = 0.01, 26.0
+    t_c, width = float(sys.argv[1]) if len(sys.argv) > 1 else 0.01, 26.0
     p = ContactParameters.from_restitution(0.9, t_c)
     sim = Simulation(place_grains(100, width, 2.0, 1), contact=p, container=Container(width), dt=t_c / 50)
     settle(sim, max_time=300)
@@ -80,13 +81,14 @@ def main() -> None:
     x, z, vx, vz = g[0, 0], g[0, 1], g[1, 0] / sim.dt, g[1, 1] / sim.dt
     pi, pj, npairs = sim._nl_i, sim._nl_j, int(sim._nl_n[0])
     touching = np.zeros(pi.size, dtype=np.int64)
+    mask = np.zeros(pi.size, dtype=np.uint8)
     buf = np.zeros((4, pi.size))
     work = np.zeros_like(buf)
     acc = sim._acc.copy()
-    m = _collect(x, z, pi, pj, npairs, touching, 1)
+    m = _collect(x, z, pi, pj, npairs, touching, mask, 1)
     phases = {
         "Gear correct+predict+walls sweep": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
-        "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, r),
+        "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, mask, r),
         "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(3, dtype=np.int64), r),
         "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),
         "scatter forces": lambda r: _scatter(acc[0], acc[1], pi, pj, m, touching, buf, r),

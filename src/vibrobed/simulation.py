@@ -130,7 +130,7 @@ class Simulation:
         self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
         self._nxt = np.zeros(n, dtype=np.int64)
         self._buf = np.zeros((4, cap_pairs))
-        self._cidx = np.zeros((1, cap_pairs), dtype=np.int64)
+        self._cidx = np.zeros((2, cap_pairs), dtype=np.int64)  # contact indices; contact flags (bytes)
         self._acc = np.zeros((2, n))
         self._info = np.zeros(engine.N_INFO, dtype=np.int64)
         self.obs = np.zeros(4)
