@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engine.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts
+from vibrobed.engine.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts, wall_forces
 from vibrobed.engine.fpenv import ftz_enter, ftz_exit
 from vibrobed.engine.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
 from vibrobed.state import place_grains, settle
@@ -33,6 +33,14 @@ def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
         else:
             _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
     ftz_exit(old)
+
+
+@njit(error_model="numpy")
+def _walls(x, z, vx, vz, ax, az, cand, counts, prm, reps):
+    nw = 0
+    for _ in range(reps):
+        nw = wall_forces(x, z, vx, vz, 1.0, ax, az, cand, counts, prm)
+    return nw
 
 
 @njit(error_model="numpy")
@@ -87,13 +95,15 @@ def main() -> None:
     acc = sim._acc.copy()
     m = _collect(x, z, pi, pj, npairs, touching, mask, 1)
     phases = {
-        "Gear correct+predict+walls sweep": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
+        "Gear correct+predict sweep (field)": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
+        "wall forces (candidates)": lambda r: _walls(x, z, vx, vz, acc[0], acc[1], sim._cidx[2], sim._nl_n[2:5], sim.prm, r),
         "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, mask, r),
         "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(3, dtype=np.int64), r),
         "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),
         "scatter forces": lambda r: _scatter(acc[0], acc[1], pi, pj, m, touching, buf, r),
     }
-    print(f"N = 100, t_c = {t_c} cs, alpha = 2: {npairs} listed pairs, {m} in contact")
+    print(f"N = 100, t_c = {t_c} cs, alpha = 2: {npairs} listed pairs, {m} in contact, "
+          f"{int(sim._nl_n[2:5].sum())} wall candidates")
     print(f"whole step (Simulation.advance, median of 3 periods): {sorted(whole)[1]:.3f} us")
     total = 0.0
     for name, f in phases.items():

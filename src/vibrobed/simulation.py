@@ -124,13 +124,13 @@ class Simulation:
         cap_pairs = 8 * n + 16
         self._nl_i = np.zeros(cap_pairs, dtype=np.int64)
         self._nl_j = np.zeros(cap_pairs, dtype=np.int64)
-        self._nl_n = np.zeros(2, dtype=np.int64)  # pairs, rebuilds
+        self._nl_n = np.zeros(5, dtype=np.int64)  # pairs, rebuilds, wall candidates (left, right, bottom)
         self._ref = np.zeros((2, n))
         ncx = max(1, int(container.width / (self.diameter + self.skin)))
         self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
         self._nxt = np.zeros(n, dtype=np.int64)
         self._buf = np.zeros((4, cap_pairs))
-        self._cidx = np.zeros((2, cap_pairs), dtype=np.int64)  # contact indices; contact flags (bytes)
+        self._cidx = np.zeros((3, cap_pairs), dtype=np.int64)  # contact indices; contact flags (bytes); wall candidates
         self._acc = np.zeros((2, n))
         self._info = np.zeros(engine.N_INFO, dtype=np.int64)
         self.obs = np.zeros(4)

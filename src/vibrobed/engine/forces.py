@@ -71,6 +71,71 @@ def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, floor):
     return fx, fz, np.int64(in_l) + np.int64(in_r) + np.int64(in_b)
 
 
+@njit(cache=True, error_model="numpy")
+def wall_candidates(x, z, prm, cand, counts):
+    """List the grains that can touch a wall before the next pair-list rebuild.
+
+    Called at every rebuild with the reference positions. Until the next rebuild every
+    grain stays within skin/2 of its reference position (the integrator's alarm
+    enforces it), so a grain whose centre is at least rad + skin/2 from a wall cannot
+    reach it. ``cand`` gets the left-wall, right-wall and bottom candidates in that
+    order, ``counts`` their numbers.
+    """
+    rad = 0.5 * prm[P_DIAM]
+    reach = rad + 0.5 * prm[P_SKIN]
+    right = prm[P_WIDTH] - reach
+    n = 0
+    for i in range(x.size):
+        cand[n] = i
+        n += x[i] < reach
+    counts[0] = n
+    for i in range(x.size):
+        cand[n] = i
+        n += x[i] > right
+    counts[1] = n - counts[0]
+    for i in range(x.size):
+        cand[n] = i
+        n += z[i] < reach
+    counts[2] = n - counts[0] - counts[1]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
+def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, prm):
+    """Add the wall forces on the candidate grains (:func:`wall_candidates`) to ax, az;
+    return the number of wall contacts. Same law as :func:`wall_accel`."""
+    k = prm[P_K]
+    dn = prm[P_DN]
+    dt_ = prm[P_DT]
+    dn_w = prm[P_WALL] * dn
+    dt_w = prm[P_WALL] * dt_
+    rad = 0.5 * prm[P_DIAM]
+    right = prm[P_WIDTH] - rad
+    floor = force_floor(prm)
+    n_left = counts[0]
+    n_side = n_left + counts[1]
+    n_all = n_side + counts[2]
+    nw = 0
+    for q in range(n_side):
+        i = np.uint64(cand[q])
+        left = q < n_left
+        d = rad - x[i] if left else x[i] - right  # overlap with the side wall
+        ux = vx[i] * vscale
+        f = normal_force(k, dn_w, d, -ux if left else ux, floor)
+        touch = d > 0.0
+        ax[i] += (f if left else -f) if touch else 0.0
+        az[i] -= dt_w * vz[i] * vscale if touch else 0.0
+        nw += touch
+    for q in range(n_side, n_all):
+        i = np.uint64(cand[q])
+        d = rad - z[i]
+        f = normal_force(k, dn, d, -vz[i] * vscale, floor)
+        touch = d > 0.0
+        az[i] += f if touch else 0.0
+        ax[i] -= dt_ * vx[i] * vscale if touch else 0.0
+        nw += touch
+    return nw
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def inside_box(x, z, width):
     """True if a centre is inside the box; False if outside or NaN (the caller then

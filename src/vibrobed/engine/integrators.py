@@ -40,20 +40,16 @@ from .forces import (
     ERR_CAPACITY,
     P_ACC_AMP,
     P_DIAM,
-    P_DN,
-    P_DT,
     P_G,
-    P_K,
     P_OMEGA,
     P_SKIN,
-    P_WALL,
     P_WIDTH,
     classify_escape,
-    force_floor,
     inside_box,
     pair_forces,
-    wall_accel,
     wall_and_field,
+    wall_candidates,
+    wall_forces,
 )
 from .fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
 from .neighbours import build_pairs, max_displacement_sq
@@ -86,7 +82,9 @@ def _flush(v):
 
 
 @njit(cache=True, error_model="numpy")
-def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err):
+def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err):
+    """Rebuild the pair list (``nl_n[0]`` pairs) and the wall candidates (``cidx[2]``,
+    counts in ``nl_n[2:5]``); count the rebuild in ``nl_n[1]``."""
     cutoff = prm[P_DIAM] + prm[P_SKIN]
     n = build_pairs(x, z, prm[P_WIDTH], cutoff, head, nxt, nl_i, nl_j, ref)
     if n > nl_i.size:
@@ -95,6 +93,7 @@ def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err):
         n = nl_i.size
     nl_n[0] = n
     nl_n[1] += 1
+    wall_candidates(x, z, prm, cidx[2], nl_n[2:5])
 
 
 @njit(cache=True, error_model="numpy")
@@ -110,7 +109,7 @@ def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, 
         return 0, nw
     half_skin = 0.5 * prm[P_SKIN]
     if force_rebuild or max_displacement_sq(x, z, ref) > half_skin * half_skin:
-        _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err)
+        _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
     npc = pair_forces(x, z, vx, vz, vscale, ax, az, nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
     return npc, nw
 
@@ -165,18 +164,8 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
         then tells which (:func:`.forces.classify_escape`).
         """
         n = g.shape[2]
-        k = prm[P_K]
-        dn = prm[P_DN]
-        dt_ = prm[P_DT]
-        fw = prm[P_WALL]
-        dn_w = fw * dn
-        dt_w = fw * dt_
-        rad = 0.5 * prm[P_DIAM]
         width = prm[P_WIDTH]
-        right = width - rad
-        floor = force_floor(prm)
         half_skin2 = (0.5 * prm[P_SKIN]) ** 2
-        nw = 0
         alarm = False
         sz = 0.0
         sv2 = 0.0
@@ -196,10 +185,8 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
             if do_predict:
                 x0, x1, x2, x3, x4, x5 = _gear_predict(x0, x1, x2, x3, x4, x5)
                 z0, z1, z2, z3, z4, z5 = _gear_predict(z0, z1, z2, z3, z4, z5)
-                fx, fz, nwi = wall_accel(x0, z0, x1 * inv_dt, z1 * inv_dt, geff, k, dn, dt_, dn_w, dt_w, rad, right, floor)
-                acc[0, i] = fx
-                acc[1, i] = fz
-                nw += nwi
+                acc[0, i] = 0.0  # the field; walls (candidates only) and pairs add to it
+                acc[1, i] = geff
                 ddx = x0 - ref[0, i]
                 ddz = z0 - ref[1, i]
                 # NaN compares false, so "not within" also catches a NaN grain
@@ -215,7 +202,7 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
             obs[1] += sz * inv_n
             obs[2] += sv2 * inv_n * inv_dt * inv_dt
             obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
-        return nw, alarm
+        return alarm
 
     return gear_pass
 
@@ -252,15 +239,17 @@ def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, b
     x = g[0, 0]
     z = g[0, 1]
     npc = 0
+    nw = 0
     t = (step0 + 1) * dt
-    nw, alarm = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
+    alarm = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
     for s in range(n_steps):
         step = step0 + s + 1
         if alarm:
             classify_escape(x, z, width, err)  # records an escaped or NaN grain, if any
         if err[0] == 0:
             if s == 0 or alarm:
-                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, err)
+                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
+            nw = wall_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
             npc = pair_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
         if err[0] != 0:
             _report(info, err, step, npc, nw, s)
@@ -270,9 +259,9 @@ def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, b
         if s < n_steps - 1:
             geff = -grav + acc_amp * math.sin(omega * ((step + 1) * dt))
             if sample:
-                nw, alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
+                alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
             else:
-                nw, alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
+                alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
         elif sample:
             _CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
         else:
