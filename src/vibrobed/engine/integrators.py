@@ -278,55 +278,105 @@ def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf
     ftz_exit(old)
 
 
-@njit(cache=True, error_model="numpy")
-def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
+@njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _verlet_drift(g, acc, ref, dt, geff, prm):
+    """Half kick and drift, the velocity estimate ``v + a dt`` for the dashpots in
+    g[3], the field g_eff in ``acc``; returns the alarm (as for the Gear sweep)."""
     n = g.shape[2]
     hdt = 0.5 * dt
-    err = info[1:4].copy()
-    err[:] = 0
-    ax = acc[0]
-    az = acc[1]
-    inv_n = 1.0 / n
-    npc = 0
-    nw = 0
-    for s in range(n_steps):
-        step = step0 + s + 1
-        t = step * dt
-        for c in range(2):
-            for i in range(n):
-                a = g[2, c, i]
-                vh = g[1, c, i] + hdt * a
-                g[1, c, i] = vh
-                g[0, c, i] += dt * vh
-                g[3, c, i] = vh + hdt * a
-        npc, nw = evaluate(
-            g[0, 0], g[0, 1], g[3, 0], g[3, 1], 1.0, ax, az, t,
-            prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, s == 0,
-        )
-        if err[0] != 0:
-            _report(info, err, step, npc, nw, s)
-            info[7] = nl_n[1]
-            return
+    width = prm[P_WIDTH]
+    half_skin2 = (0.5 * prm[P_SKIN]) ** 2
+    alarm = False
+    for i in range(n):
+        ax = g[2, 0, i]
+        az = g[2, 1, i]
+        vx = g[1, 0, i] + hdt * ax
+        vz = g[1, 1, i] + hdt * az
+        x = g[0, 0, i] + dt * vx
+        z = g[0, 1, i] + dt * vz
+        g[0, 0, i] = x
+        g[0, 1, i] = z
+        g[1, 0, i] = vx
+        g[1, 1, i] = vz
+        g[3, 0, i] = vx + hdt * ax
+        g[3, 1, i] = vz + hdt * az
+        acc[0, i] = 0.0
+        acc[1, i] = geff
+        ddx = x - ref[0, i]
+        ddz = z - ref[1, i]
+        within = (ddx * ddx + ddz * ddz <= half_skin2) & inside_box(x, z, width)
+        alarm |= not within
+    return alarm
+
+
+def _make_verlet_kick(do_obs: bool):
+    @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+    def verlet_kick(g, acc, dt, obs):
+        """Second half kick with the new accelerations (kept in g[2]); observables."""
+        n = g.shape[2]
+        hdt = 0.5 * dt
         sz = 0.0
         sv2 = 0.0
         svx = 0.0
         svz = 0.0
-        for c in range(2):
-            for i in range(n):
-                a = acc[c, i]
-                g[2, c, i] = a
-                v = _flush(g[1, c, i] + hdt * a)
-                g[1, c, i] = v
-                sv2 += v * v
-                if c == 0:
-                    svx += v
-                else:
-                    svz += v
-                    sz += g[0, 1, i]
-        obs[0] += 1.0
-        obs[1] += sz * inv_n
-        obs[2] += sv2 * inv_n
-        obs[3] += (svx * inv_n) ** 2 + (svz * inv_n) ** 2
+        for i in range(n):
+            ax = acc[0, i]
+            az = acc[1, i]
+            g[2, 0, i] = ax
+            g[2, 1, i] = az
+            vx = _flush(g[1, 0, i] + hdt * ax)
+            vz = _flush(g[1, 1, i] + hdt * az)
+            g[1, 0, i] = vx
+            g[1, 1, i] = vz
+            if do_obs:
+                sz += g[0, 1, i]
+                sv2 += vx * vx + vz * vz
+                svx += vx
+                svz += vz
+        if do_obs:
+            inv_n = 1.0 / n
+            obs[0] += 1.0
+            obs[1] += sz * inv_n
+            obs[2] += sv2 * inv_n
+            obs[3] += (svx * inv_n) ** 2 + (svz * inv_n) ** 2
+
+    return verlet_kick
+
+
+_VERLET_KICK = _make_verlet_kick(False)
+_VERLET_KICK_OBS = _make_verlet_kick(True)
+
+
+@njit(cache=True, error_model="numpy")
+def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
+    err = info[1:4].copy()
+    err[:] = 0
+    acc_amp = prm[P_ACC_AMP]
+    omega = prm[P_OMEGA]
+    grav = prm[P_G]
+    width = prm[P_WIDTH]
+    x = g[0, 0]
+    z = g[0, 1]
+    npc = 0
+    nw = 0
+    for s in range(n_steps):
+        step = step0 + s + 1
+        alarm = _verlet_drift(g, acc, ref, dt, -grav + acc_amp * math.sin(omega * (step * dt)), prm)
+        if alarm:
+            classify_escape(x, z, width, err)
+        if err[0] == 0:
+            if s == 0 or alarm:
+                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
+            nw = wall_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
+            npc = pair_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+        if err[0] != 0:
+            _report(info, err, step, npc, nw, s)
+            info[7] = nl_n[1]
+            return
+        if step % OBS_EVERY == 0:
+            _VERLET_KICK_OBS(g, acc, dt, obs)
+        else:
+            _VERLET_KICK(g, acc, dt, obs)
     _report(info, err, step0 + n_steps, npc, nw, n_steps)
     info[7] = nl_n[1]
 
