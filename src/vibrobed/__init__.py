@@ -12,7 +12,7 @@ Typical use::
     print(result["J"], result["sigma"])
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from .config import ConfigError, RunConfig, from_mapping, read_toml  # noqa: E402
 from .container import Container  # noqa: E402

@@ -190,6 +190,8 @@ class Runner:
         s = self.sim.get_state()
         arrays = {
             "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
+            "pairs": s["pairs"], "pair_ref": s["pair_ref"], "walls": s["walls"], "wall_counts": s["wall_counts"],
+            "list_stale": np.int64(s["list_stale"]),
             "period": np.int64(self.period), "h_cm0": np.float64(self.h_cm0),
             "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time),
             "rest_positions": self.rest_positions,
@@ -224,7 +226,11 @@ class Runner:
             diameter=self.d0, gravity=c.gravity, integrator=c.integrator, clip_normal=c.clip_normal,
             skin=c.skin * self.d0,
         )
-        sim.set_state({"g": d["g"], "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]})
+        state = {"g": d["g"], "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}
+        if "pairs" in d:  # checkpoints of vibrobed < 0.2 have no pair list: it is rebuilt
+            state.update(pairs=d["pairs"], pair_ref=d["pair_ref"], walls=d["walls"],
+                         wall_counts=d["wall_counts"], list_stale=int(d["list_stale"]))
+        sim.set_state(state)
         self.sim = sim
         self.period = int(d["period"])
         self.h_cm0 = float(d["h_cm0"])

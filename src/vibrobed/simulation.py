@@ -124,7 +124,8 @@ class Simulation:
         cap_pairs = 8 * n + 16
         self._nl_i = np.zeros(cap_pairs, dtype=np.int64)
         self._nl_j = np.zeros(cap_pairs, dtype=np.int64)
-        self._nl_n = np.zeros(5, dtype=np.int64)  # pairs, rebuilds, wall candidates (left, right, bottom)
+        # pairs, rebuilds, wall candidates (left, right, bottom), rebuild-before-the-first-step flag
+        self._nl_n = np.zeros(6, dtype=np.int64)
         self._ref = np.zeros((2, n))
         ncx = max(1, int(container.width / (self.diameter + self.skin)))
         self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
@@ -172,6 +173,7 @@ class Simulation:
         self.container = container
         self.step = int(step)
         self._set_parameters()
+        self._invalidate_list()
 
     def set_dt(self, dt: float) -> None:
         """Change the time step, rescaling the Gear derivatives exactly (g[k] ∝ dt^k)."""
@@ -180,6 +182,18 @@ class Simulation:
             for k in range(1, 6):
                 self.g[k] *= ratio**k
         self.dt = float(dt)
+        self._invalidate_list()
+
+    def _invalidate_list(self) -> None:
+        """Rebuild the pair list before the next step.
+
+        Otherwise the list carries over from one ``advance`` to the next (it is rebuilt
+        only when a grain has moved more than skin/2), so how a run is chunked never
+        changes its result. A new phase (container or time step changed, state set
+        without a list) starts from a fresh list, so a phase's result does not depend
+        on how its starting state was obtained (computed or loaded).
+        """
+        self._nl_n[5] = 1
 
     # -- stepping -----------------------------------------------------------------
     def advance(self, n_steps: int) -> ChunkStats:
@@ -250,10 +264,21 @@ class Simulation:
         return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
-        """Everything needed to continue bit-identically (for checkpoints)."""
-        return {"g": self.g.copy(), "step": self.step, "dt": self.dt, "obs": self.obs.copy()}
+        """Everything needed to continue bit-identically (for checkpoints): the Gear or
+        Verlet state, clock, accumulated averages, and the pair list in use (its order
+        fixes the order in which contact forces are summed)."""
+        n_pairs = int(self._nl_n[0])
+        counts = self._nl_n[2:5].copy()
+        return {
+            "g": self.g.copy(), "step": self.step, "dt": self.dt, "obs": self.obs.copy(),
+            "pairs": np.stack([self._nl_i[:n_pairs], self._nl_j[:n_pairs]]), "pair_ref": self._ref.copy(),
+            "walls": self._cidx[2, : int(counts.sum())].copy(), "wall_counts": counts,
+            "list_stale": int(self._nl_n[5]),
+        }
 
     def set_state(self, state) -> None:
+        """Set a state from :meth:`get_state`; without its pair list (e.g. only g, step,
+        dt, obs) the list is rebuilt before the next step."""
         g = np.asarray(state["g"], dtype=np.float64)
         if g.shape != self.g.shape:
             raise ValueError(f"state has shape {g.shape}, expected {self.g.shape}")
@@ -261,3 +286,21 @@ class Simulation:
         self.step = int(state["step"])
         self.dt = float(state["dt"])
         self.obs[:] = np.asarray(state["obs"], dtype=np.float64)
+        if "pairs" not in state:
+            self._invalidate_list()
+            return
+        pairs = np.asarray(state["pairs"], dtype=np.int64).reshape(2, -1)
+        walls = np.asarray(state["walls"], dtype=np.int64)
+        counts = np.asarray(state["wall_counts"], dtype=np.int64)
+        n = self.n
+        ok = (pairs.shape[1] <= self._nl_i.size and walls.size == counts.sum() <= self._cidx.shape[1]
+              and np.all((pairs >= 0) & (pairs < n)) and np.all((walls >= 0) & (walls < n)))
+        if not ok:
+            raise ValueError("state has an invalid pair list")
+        self._nl_n[0] = pairs.shape[1]
+        self._nl_i[: pairs.shape[1]] = pairs[0]
+        self._nl_j[: pairs.shape[1]] = pairs[1]
+        self._ref[...] = np.asarray(state["pair_ref"], dtype=np.float64)
+        self._cidx[2, : walls.size] = walls
+        self._nl_n[2:5] = counts
+        self._nl_n[5] = int(state.get("list_stale", 0))

@@ -5,9 +5,10 @@ Both run a whole chunk of steps inside one compiled call. The order of one step 
     predict → (rebuild the pair list if a grain moved > skin/2) → forces at the
     predicted positions and velocities → correct → accumulate observables.
 
-The pair list is always rebuilt at the start of a chunk, so that the summation order
-of forces depends only on the state at chunk boundaries: a run resumed from a chunk
-boundary is bit-identical to an uninterrupted one.
+The pair list carries over from one chunk to the next (``nl_n[5]`` set asks for a
+rebuild before the first step), so a chunk boundary costs no rebuild; a checkpoint
+stores the list with the state, so a run resumed from a chunk boundary is
+bit-identical to an uninterrupted one.
 
 State layout ``g[k, c, i]``: derivative order k, component c (0 = x, 1 = z), grain i.
 
@@ -93,6 +94,7 @@ def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err):
         n = nl_i.size
     nl_n[0] = n
     nl_n[1] += 1
+    nl_n[5] = 0
     wall_candidates(x, z, prm, cidx[2], nl_n[2:5])
 
 
@@ -247,7 +249,7 @@ def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, b
         if alarm:
             classify_escape(x, z, width, err)  # records an escaped or NaN grain, if any
         if err[0] == 0:
-            if s == 0 or alarm:
+            if alarm or (s == 0 and nl_n[5] != 0):
                 _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
             nw = wall_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
             npc = pair_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
@@ -365,7 +367,7 @@ def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, 
         if alarm:
             classify_escape(x, z, width, err)
         if err[0] == 0:
-            if s == 0 or alarm:
+            if alarm or (s == 0 and nl_n[5] != 0):
                 _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
             nw = wall_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
             npc = pair_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
