@@ -12,7 +12,9 @@ What it measures (all on one core, after JIT warm-up, shaking phase only, α = 2
    timed from the *identical* settled state, alternating, ``--repeats`` times each.
    Prints medians and the ratio of the medians.
 2. Scaling: N = 10³ … 10⁵ in wider boxes at the paper's depth (L = 13 d0 · N/100),
-   starting from a hexagonal bed at rest (no settling, the same for every N and code);
+   starting from a hexagonal bed at rest (no settling, the same for every N and code),
+   timed over the same stretch of simulated time at every N (a quarter period; 0.1
+   with --quick), so every N sees the same motion per grain;
    µs/step, particle-steps/s, cost per particle-step relative to N = 10³, and memory
    (traced NumPy allocations of the simulation, bytes per grain).
 3. Start-up: time to the first step in a fresh process with an empty kernel cache
@@ -141,16 +143,18 @@ def section_paper(repeats: int, use_lammps: bool, steps: int) -> None:
             print(f"{t_c:>9g} {code:>16} {med(rs, 'us_per_step'):9.3f} {med(rs, 'psps'):17.3e} {ratio:>10}")
 
 
-def section_scaling(sizes: list[int], repeats: int, use_lammps: bool, lammps_max_n: int) -> None:
+def section_scaling(sizes: list[int], repeats: int, use_lammps: bool, lammps_max_n: int, fraction: float) -> None:
     t_c = 0.01
-    print(f"\n## 2. Scaling: hexagonal bed at rest, then shaken; t_c = {t_c} cs, L = 13 d0 * N/100 (medians)")
+    scaling_steps = int(shaking_dt(t_c)[1] * fraction)
+    print(f"\n## 2. Scaling: hexagonal bed at rest, then shaken; t_c = {t_c} cs, L = 13 d0 * N/100; "
+          f"{scaling_steps} steps ({fraction:g} period) after the first chunk at every N (medians)")
     print(f"{'N':>7} {'code':>16} {'us/step':>10} {'particle-steps/s':>17} {'ns/particle-step':>17} "
           f"{'vs N=1000':>10} {'bytes/grain':>12} {'vs LAMMPS':>10}")
     base: dict[str, float] = {}
     for n in sizes:
         width = 13 * D0 * n / 100
         bed = hex_bed(n, width)
-        steps = max(400, int(4e6 / n))
+        steps = scaling_steps  # the same simulated time at every N: the same physics per grain
         rows = {}
         for integ in ("gear5", "verlet"):
             rows[f"vibrobed {integ}"] = [time_vibrobed(bed, width, t_c, steps, integ) for _ in range(repeats)]
@@ -216,7 +220,7 @@ def main(argv=None) -> int:
     if "paper" not in skip:
         section_paper(repeats, use_lammps, steps=20_000 if a.quick else 60_000)
     if "scaling" not in skip:
-        section_scaling(sizes, max(1, repeats // 2), use_lammps, a.lammps_max_n)
+        section_scaling(sizes, max(1, repeats // 2), use_lammps, a.lammps_max_n, 0.1 if a.quick else 0.25)
     return 0
 
 

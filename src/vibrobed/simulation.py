@@ -122,8 +122,10 @@ class Simulation:
         self.container = container
         self._set_parameters()
         cap_pairs = 8 * n + 16
-        self._nl_i = np.zeros(cap_pairs, dtype=np.int64)
-        self._nl_j = np.zeros(cap_pairs, dtype=np.int64)
+        # 32-bit indices: the pair loops stream them every step, and at 10^5 grains
+        # their memory traffic, not arithmetic, sets the speed
+        self._nl_i = np.zeros(cap_pairs, dtype=np.int32)
+        self._nl_j = np.zeros(cap_pairs, dtype=np.int32)
         # pairs, rebuilds, wall candidates (left, right, bottom), rebuild-before-the-first-step flag
         self._nl_n = np.zeros(6, dtype=np.int64)
         self._ref = np.zeros((2, n))
@@ -131,7 +133,7 @@ class Simulation:
         self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
         self._nxt = np.zeros(n, dtype=np.int64)
         self._buf = np.zeros((4, cap_pairs))
-        self._cidx = np.zeros((3, cap_pairs), dtype=np.int64)  # contact indices; contact flags (bytes); wall candidates
+        self._cidx = np.zeros((3, cap_pairs), dtype=np.int32)  # contact indices; contact flags (bytes); wall candidates
         self._acc = np.zeros((2, n))
         self._info = np.zeros(engine.N_INFO, dtype=np.int64)
         self.obs = np.zeros(4)
