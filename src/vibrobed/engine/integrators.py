@@ -280,73 +280,83 @@ def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf
     ftz_exit(old)
 
 
-@njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def _verlet_drift(g, acc, ref, dt, geff, prm):
-    """Half kick and drift, the velocity estimate ``v + a dt`` for the dashpots in
-    g[3], the field g_eff in ``acc``; returns the alarm (as for the Gear sweep)."""
-    n = g.shape[2]
-    hdt = 0.5 * dt
-    width = prm[P_WIDTH]
-    half_skin2 = (0.5 * prm[P_SKIN]) ** 2
-    alarm = False
-    for i in range(n):
-        ax = g[2, 0, i]
-        az = g[2, 1, i]
-        vx = g[1, 0, i] + hdt * ax
-        vz = g[1, 1, i] + hdt * az
-        x = g[0, 0, i] + dt * vx
-        z = g[0, 1, i] + dt * vz
-        g[0, 0, i] = x
-        g[0, 1, i] = z
-        g[1, 0, i] = vx
-        g[1, 1, i] = vz
-        g[3, 0, i] = vx + hdt * ax
-        g[3, 1, i] = vz + hdt * az
-        acc[0, i] = 0.0
-        acc[1, i] = geff
-        ddx = x - ref[0, i]
-        ddz = z - ref[1, i]
-        within = (ddx * ddx + ddz * ddz <= half_skin2) & inside_box(x, z, width)
-        alarm |= not within
-    return alarm
+def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
+    """Compile one specialisation of the velocity-Verlet sweep (compile-time flags).
 
+    Between chunks g[1] is the velocity and g[2] the acceleration at the current step;
+    inside a chunk g[1] holds the half-step velocity, and the closing kick of step s and
+    the half kick and drift of step s + 1 run in one sweep, as for Gear.
+    """
 
-def _make_verlet_kick(do_obs: bool):
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-    def verlet_kick(g, acc, dt, obs):
-        """Second half kick with the new accelerations (kept in g[2]); observables."""
+    def verlet_pass(g, acc, ref, dt, geff, prm, obs):
+        """Kick with ``acc`` (if ``do_kick``; observables if ``do_obs``), then half kick
+        and drift (if ``do_drift``): positions, the velocity estimate ``v + a dt`` for
+        the dashpots in g[3], the field g_eff in ``acc``. Returns the alarm (as for the
+        Gear sweep)."""
         n = g.shape[2]
         hdt = 0.5 * dt
+        width = prm[P_WIDTH]
+        half_skin2 = (0.5 * prm[P_SKIN]) ** 2
+        alarm = False
         sz = 0.0
         sv2 = 0.0
         svx = 0.0
         svz = 0.0
         for i in range(n):
-            ax = acc[0, i]
-            az = acc[1, i]
-            g[2, 0, i] = ax
-            g[2, 1, i] = az
-            vx = _flush(g[1, 0, i] + hdt * ax)
-            vz = _flush(g[1, 1, i] + hdt * az)
+            x = g[0, 0, i]
+            z = g[0, 1, i]
+            if do_kick:
+                ax = acc[0, i]
+                az = acc[1, i]
+                vx = _flush(g[1, 0, i] + hdt * ax)
+                vz = _flush(g[1, 1, i] + hdt * az)
+                if do_obs:
+                    sz += z
+                    sv2 += vx * vx + vz * vz
+                    svx += vx
+                    svz += vz
+            else:
+                ax = g[2, 0, i]
+                az = g[2, 1, i]
+                vx = g[1, 0, i]
+                vz = g[1, 1, i]
+            if do_drift:
+                vx = vx + hdt * ax
+                vz = vz + hdt * az
+                x = x + dt * vx
+                z = z + dt * vz
+                g[0, 0, i] = x
+                g[0, 1, i] = z
+                g[3, 0, i] = vx + hdt * ax
+                g[3, 1, i] = vz + hdt * az
+                acc[0, i] = 0.0
+                acc[1, i] = geff
+                ddx = x - ref[0, i]
+                ddz = z - ref[1, i]
+                within = (ddx * ddx + ddz * ddz <= half_skin2) & inside_box(x, z, width)
+                alarm |= not within
+            else:
+                g[2, 0, i] = ax
+                g[2, 1, i] = az
             g[1, 0, i] = vx
             g[1, 1, i] = vz
-            if do_obs:
-                sz += g[0, 1, i]
-                sv2 += vx * vx + vz * vz
-                svx += vx
-                svz += vz
         if do_obs:
             inv_n = 1.0 / n
             obs[0] += 1.0
             obs[1] += sz * inv_n
             obs[2] += sv2 * inv_n
             obs[3] += (svx * inv_n) ** 2 + (svz * inv_n) ** 2
+        return alarm
 
-    return verlet_kick
+    return verlet_pass
 
 
-_VERLET_KICK = _make_verlet_kick(False)
-_VERLET_KICK_OBS = _make_verlet_kick(True)
+_V_DRIFT = _make_verlet_pass(False, True, False)
+_V_KICK_DRIFT = _make_verlet_pass(True, True, False)
+_V_KICK_OBS_DRIFT = _make_verlet_pass(True, True, True)
+_V_KICK = _make_verlet_pass(True, False, False)
+_V_KICK_OBS = _make_verlet_pass(True, False, True)
 
 
 @njit(cache=True, error_model="numpy")
@@ -361,9 +371,9 @@ def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, 
     z = g[0, 1]
     npc = 0
     nw = 0
+    alarm = _V_DRIFT(g, acc, ref, dt, -grav + acc_amp * math.sin(omega * ((step0 + 1) * dt)), prm, obs)
     for s in range(n_steps):
         step = step0 + s + 1
-        alarm = _verlet_drift(g, acc, ref, dt, -grav + acc_amp * math.sin(omega * (step * dt)), prm)
         if alarm:
             classify_escape(x, z, width, err)
         if err[0] == 0:
@@ -375,10 +385,17 @@ def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, 
             _report(info, err, step, npc, nw, s)
             info[7] = nl_n[1]
             return
-        if step % OBS_EVERY == 0:
-            _VERLET_KICK_OBS(g, acc, dt, obs)
+        sample = step % OBS_EVERY == 0
+        if s < n_steps - 1:
+            geff = -grav + acc_amp * math.sin(omega * ((step + 1) * dt))
+            if sample:
+                alarm = _V_KICK_OBS_DRIFT(g, acc, ref, dt, geff, prm, obs)
+            else:
+                alarm = _V_KICK_DRIFT(g, acc, ref, dt, geff, prm, obs)
+        elif sample:
+            _V_KICK_OBS(g, acc, ref, dt, 0.0, prm, obs)
         else:
-            _VERLET_KICK(g, acc, dt, obs)
+            _V_KICK(g, acc, ref, dt, 0.0, prm, obs)
     _report(info, err, step0 + n_steps, npc, nw, n_steps)
     info[7] = nl_n[1]
 
