@@ -7,7 +7,7 @@
    poured bed and h_cm < h_cm0); h_cm0 is then the centre-of-mass height above the bottom.
 2. Start z0(t) = A0 sin(ω t) at phase 0 and discard ``transient`` periods.
 3. Measure over ``periods`` periods: the flux field sampled every T/k (default
-   stroboscopically at phase 0), time averages of h_cm and ⟨v²⟩ over every step,
+   stroboscopically at phase 0), time averages of h_cm and ⟨v²⟩ (sampled every 8th step),
    the displacement map over ``displacement_periods`` periods, and time series.
 
 The time step is t_c/dt_fraction rounded down so that one period is a whole number
