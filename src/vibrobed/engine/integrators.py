@@ -26,7 +26,7 @@ CPU's flush-to-zero mode (:mod:`.fpenv`), which costs nothing; elsewhere the
 corrector flushes |g[k]| below ``TINY`` = 1e-200 (in units of mm) to zero in software,
 10²⁰⁰ below any physical scale.
 
-``obs`` accumulates per step: [steps, ⟨z⟩, ⟨v²⟩, |v_cm|²] (⟨⟩ = mean over grains).
+``obs`` accumulates on every OBS_EVERY-th step: [samples, ⟨z⟩, ⟨v²⟩, |v_cm|²] (⟨⟩ = mean over grains).
 ``info`` returns [status, step, grain, grain2, pair contacts, wall contacts,
 steps done, list rebuilds].
 """
