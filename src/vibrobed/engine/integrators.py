@@ -116,6 +116,23 @@ def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, 
     return npc, nw
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _step_forces(x, z, vx, vz, vscale, alarm, first, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, err, npc, nw):
+    """The force part of one step, after the sweep has set ``acc`` to the field: on an
+    alarm classify an escaped or NaN grain (recorded in ``err``), else rebuild the list
+    if needed; then wall forces on the candidates and pair forces. Returns (pair
+    contacts, wall contacts); on an error the previous counts."""
+    if alarm:
+        classify_escape(x, z, prm[P_WIDTH], err)
+    if err[0] != 0:
+        return npc, nw
+    if alarm or (first and nl_n[5] != 0):
+        _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
+    nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
+    npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+    return npc, nw
+
+
 @njit(cache=True, error_model="numpy")
 def _report(info, err, step, npc, nw, done):
     info[0] = err[0]
@@ -220,8 +237,8 @@ _CORRECT = _make_gear_pass(True, False, False)
 def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
     """Advance the scaled Gear state ``g`` (6, 2, N) by ``n_steps`` steps of ``dt``.
 
-    The corrector of step s and the predictor (with wall forces) of step s + 1 run in
-    one fused sweep over the grains; pair forces follow in a second loop.
+    The corrector of step s and the predictor of step s + 1 run in one fused sweep over
+    the grains; wall forces (candidates only) and pair forces follow.
     """
     old = ftz_enter()
     _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info)
@@ -237,7 +254,6 @@ def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, b
     acc_amp = prm[P_ACC_AMP]
     omega = prm[P_OMEGA]
     grav = prm[P_G]
-    width = prm[P_WIDTH]
     x = g[0, 0]
     z = g[0, 1]
     npc = 0
@@ -246,13 +262,8 @@ def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, b
     alarm = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
     for s in range(n_steps):
         step = step0 + s + 1
-        if alarm:
-            classify_escape(x, z, width, err)  # records an escaped or NaN grain, if any
-        if err[0] == 0:
-            if alarm or (s == 0 and nl_n[5] != 0):
-                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
-            nw = wall_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
-            npc = pair_forces(x, z, g[1, 0], g[1, 1], inv_dt, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+        npc, nw = _step_forces(x, z, g[1, 0], g[1, 1], inv_dt, alarm, s == 0, prm, nl_i, nl_j, nl_n, ref, head,
+                               nxt, buf, cidx, acc, err, npc, nw)
         if err[0] != 0:
             _report(info, err, step, npc, nw, s)
             info[7] = nl_n[1]
@@ -366,7 +377,6 @@ def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, 
     acc_amp = prm[P_ACC_AMP]
     omega = prm[P_OMEGA]
     grav = prm[P_G]
-    width = prm[P_WIDTH]
     x = g[0, 0]
     z = g[0, 1]
     npc = 0
@@ -374,13 +384,8 @@ def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, 
     alarm = _V_DRIFT(g, acc, ref, dt, -grav + acc_amp * math.sin(omega * ((step0 + 1) * dt)), prm, obs)
     for s in range(n_steps):
         step = step0 + s + 1
-        if alarm:
-            classify_escape(x, z, width, err)
-        if err[0] == 0:
-            if alarm or (s == 0 and nl_n[5] != 0):
-                _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
-            nw = wall_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
-            npc = pair_forces(x, z, g[3, 0], g[3, 1], 1.0, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+        npc, nw = _step_forces(x, z, g[3, 0], g[3, 1], 1.0, alarm, s == 0, prm, nl_i, nl_j, nl_n, ref, head,
+                               nxt, buf, cidx, acc, err, npc, nw)
         if err[0] != 0:
             _report(info, err, step, npc, nw, s)
             info[7] = nl_n[1]
