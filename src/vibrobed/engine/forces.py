@@ -50,27 +50,6 @@ def force_floor(prm):
     return 0.0 if prm[P_CLIP] != 0.0 else -math.inf
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def wall_accel(x, z, ux, uz, geff, k, dn, dt_, dn_w, dt_w, rad, right, floor):
-    """Gravity plus the three wall forces on one grain: (a_x, a_z, wall contacts).
-
-    Branch-free (selects), so the per-grain loop that calls it vectorises.
-    """
-    dl = rad - x  # left-wall overlap
-    dr = x - right  # right-wall overlap
-    db = rad - z  # bottom overlap
-    in_l = dl > 0.0
-    in_r = dr > 0.0
-    in_b = db > 0.0
-    fl = normal_force(k, dn_w, dl, -ux, floor)
-    fr = normal_force(k, dn_w, dr, ux, floor)
-    fb = normal_force(k, dn, db, -uz, floor)
-    side = dt_w * uz
-    fx = (fl if in_l else 0.0) - (fr if in_r else 0.0) - (dt_ * ux if in_b else 0.0)
-    fz = geff + (fb if in_b else 0.0) - (side if in_l else 0.0) - (side if in_r else 0.0)
-    return fx, fz, np.int64(in_l) + np.int64(in_r) + np.int64(in_b)
-
-
 @njit(cache=True, error_model="numpy")
 def wall_candidates(x, z, prm, cand, counts):
     """List the grains that can touch a wall before the next pair-list rebuild.
@@ -102,7 +81,7 @@ def wall_candidates(x, z, prm, cand, counts):
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
 def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, prm):
     """Add the wall forces on the candidate grains (:func:`wall_candidates`) to ax, az;
-    return the number of wall contacts. Same law as :func:`wall_accel`."""
+    return the number of wall contacts."""
     k = prm[P_K]
     dn = prm[P_DN]
     dt_ = prm[P_DT]
@@ -161,34 +140,6 @@ def classify_escape(x, z, width, err):
             err[0] = ERR_BOTTOM
             err[1] = i
             return
-
-
-@njit(cache=True, error_model="numpy")
-def wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err):
-    """Set ax, az to gravity plus the three wall forces; return the wall-contact count.
-
-    ``vx*vscale`` and ``vz*vscale`` are the velocities [mm/cs] (the Gear integrator
-    stores dt·v, hence the scale).
-    """
-    k = prm[P_K]
-    dn = prm[P_DN]
-    dt_ = prm[P_DT]
-    fw = prm[P_WALL]
-    rad = 0.5 * prm[P_DIAM]
-    width = prm[P_WIDTH]
-    floor = force_floor(prm)
-    right = width - rad
-    bad = False
-    ncontact = 0
-    for i in range(x.size):
-        fx, fz, nw = wall_accel(x[i], z[i], vx[i] * vscale, vz[i] * vscale, geff, k, dn, dt_, fw * dn, fw * dt_, rad, right, floor)
-        ax[i] = fx
-        az[i] = fz
-        ncontact += nw
-        bad |= not inside_box(x[i], z[i], width)
-    if bad:
-        classify_escape(x, z, width, err)
-    return ncontact
 
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})

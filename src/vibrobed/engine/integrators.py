@@ -48,12 +48,11 @@ from .forces import (
     classify_escape,
     inside_box,
     pair_forces,
-    wall_and_field,
     wall_candidates,
     wall_forces,
 )
 from .fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
-from .neighbours import build_pairs, max_displacement_sq
+from .neighbours import build_pairs
 
 TINY = 1.0e-200
 SOFT_FLUSH = not HARDWARE_FTZ  # a compile-time constant of the kernels
@@ -96,24 +95,6 @@ def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err):
     nl_n[1] += 1
     nl_n[5] = 0
     wall_candidates(x, z, prm, cidx[2], nl_n[2:5])
-
-
-@njit(cache=True, error_model="numpy")
-def evaluate(x, z, vx, vz, vscale, ax, az, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, force_rebuild):
-    """Accelerations at time t for the given positions and velocities.
-
-    Rebuilds the pair list first if asked or if a grain moved more than skin/2.
-    Returns (pair contacts, wall contacts).
-    """
-    geff = -prm[P_G] + prm[P_ACC_AMP] * math.sin(prm[P_OMEGA] * t)
-    nw = wall_and_field(x, z, vx, vz, vscale, ax, az, geff, prm, err)
-    if err[0] != 0:  # a grain out of the box or NaN: never let it reach the cell list
-        return 0, nw
-    half_skin = 0.5 * prm[P_SKIN]
-    if force_rebuild or max_displacement_sq(x, z, ref) > half_skin * half_skin:
-        _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
-    npc = pair_forces(x, z, vx, vz, vscale, ax, az, nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
-    return npc, nw
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -411,7 +392,11 @@ def accelerations_at(x, z, vx, vz, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf
     err = info[1:4].copy()
     err[:] = 0
     old = ftz_enter()
-    npc, nw = evaluate(x, z, vx, vz, 1.0, acc[0], acc[1], t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, err, True)
+    geff = -prm[P_G] + prm[P_ACC_AMP] * math.sin(prm[P_OMEGA] * t)
+    acc[0, :] = 0.0
+    acc[1, :] = geff
+    # as after an alarm: classify an escaped or NaN grain, else build the list
+    npc, nw = _step_forces(x, z, vx, vz, 1.0, True, True, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, err, 0, 0)
     ftz_exit(old)
     _report(info, err, 0, npc, nw, 0)
     info[7] = nl_n[1]

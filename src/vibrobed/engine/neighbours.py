@@ -93,14 +93,3 @@ def build_pairs(x, z, width, cutoff, head, nxt, pi, pj, ref):
                         j = nxt[j]
                 i = nxt[i]
     return npairs
-
-
-@njit(cache=True, error_model="numpy")
-def max_displacement_sq(x, z, ref):
-    """Largest squared displacement of any grain since the list was built [mm²]."""
-    m = 0.0
-    for i in range(x.size):
-        dx = x[i] - ref[0, i]
-        dz = z[i] - ref[1, i]
-        m = max(m, dx * dx + dz * dz)
-    return m
