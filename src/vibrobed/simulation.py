@@ -190,10 +190,10 @@ class Simulation:
         """Rebuild the pair list before the next step.
 
         Otherwise the list carries over from one ``advance`` to the next (it is rebuilt
-        only when a grain has moved more than skin/2), so how a run is chunked never
-        changes its result. A new phase (container or time step changed, state set
-        without a list) starts from a fresh list, so a phase's result does not depend
-        on how its starting state was obtained (computed or loaded).
+        only when a grain has moved more than skin/2), so a chunk boundary costs no
+        rebuild. A new phase (container or time step changed, state set without a
+        list) starts from a fresh list, so a phase's result does not depend on how its
+        starting state was obtained (computed or loaded from a cache).
         """
         self._nl_n[5] = 1
 
