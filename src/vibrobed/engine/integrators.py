@@ -126,6 +126,19 @@ def _report(info, err, step, npc, nw, done):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _add_sample(obs, n, sz, sv2, svx, svz, vscale):
+    """Add one sample to ``obs`` from the sweep's sums over n grains of z, v², v_x, v_z
+    (velocities times ``vscale`` are in mm/cs: 1/dt for Gear's scaled derivatives)."""
+    inv_n = 1.0 / n
+    vx_cm = svx * inv_n * vscale
+    vz_cm = svz * inv_n * vscale
+    obs[0] += 1.0
+    obs[1] += sz * inv_n
+    obs[2] += sv2 * inv_n * vscale * vscale
+    obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _gear_correct(r0, r1, r2, r3, r4, r5, d):
     return (
         r0 + GEAR_C0 * d,
@@ -195,13 +208,7 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
             g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i] = x0, x1, x2, x3, x4, x5
             g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i] = z0, z1, z2, z3, z4, z5
         if do_obs:
-            inv_n = 1.0 / n
-            vx_cm = svx * inv_n * inv_dt
-            vz_cm = svz * inv_n * inv_dt
-            obs[0] += 1.0
-            obs[1] += sz * inv_n
-            obs[2] += sv2 * inv_n * inv_dt * inv_dt
-            obs[3] += vx_cm * vx_cm + vz_cm * vz_cm
+            _add_sample(obs, n, sz, sv2, svx, svz, inv_dt)
         return alarm
 
     return gear_pass
@@ -334,11 +341,7 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
             g[1, 0, i] = vx
             g[1, 1, i] = vz
         if do_obs:
-            inv_n = 1.0 / n
-            obs[0] += 1.0
-            obs[1] += sz * inv_n
-            obs[2] += sv2 * inv_n
-            obs[3] += (svx * inv_n) ** 2 + (svz * inv_n) ** 2
+            _add_sample(obs, n, sz, sv2, svx, svz, 1.0)
         return alarm
 
     return verlet_pass
