@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
+from vibrobed.engine import REPORT
 from vibrobed.engine.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts, wall_forces
 from vibrobed.engine.fpenv import ftz_enter, ftz_exit
 from vibrobed.engine.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
@@ -52,9 +53,9 @@ def _collect(x, z, pi, pj, npairs, touching, mask, reps):
 
 
 @njit(error_model="numpy")
-def _gather(x, z, vx, vz, pi, pj, m, touching, buf, err, reps):
+def _gather(x, z, vx, vz, pi, pj, m, touching, buf, report, reps):
     for _ in range(reps):
-        gather_contacts(x, z, vx, vz, 1.0, pi, pj, touching, m, buf, 1.0, err)
+        gather_contacts(x, z, vx, vz, 1.0, pi, pj, touching, m, buf, 1.0, report)
 
 
 @njit(error_model="numpy")
@@ -87,7 +88,8 @@ def main() -> None:
         whole.append((time.perf_counter() - t0) / n * 1e6)
     g = sim.g.copy()
     x, z, vx, vz = g[0, 0], g[0, 1], g[1, 0] / sim.dt, g[1, 1] / sim.dt
-    pi, pj, npairs = sim._nl_i, sim._nl_j, int(sim._nl_n[0])
+    ls = sim._lists
+    pi, pj, npairs = ls.pi, ls.pj, int(ls.n_pairs[0])
     touching = np.zeros(pi.size, dtype=np.int64)
     mask = np.zeros(pi.size, dtype=np.uint8)
     buf = np.zeros((4, pi.size))
@@ -95,15 +97,15 @@ def main() -> None:
     acc = sim._acc.copy()
     m = _collect(x, z, pi, pj, npairs, touching, mask, 1)
     phases = {
-        "Gear correct+predict sweep (field)": lambda r: _gear_sweeps(g.copy(), acc.copy(), sim._ref, sim.prm, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
-        "wall forces (candidates)": lambda r: _walls(x, z, vx, vz, acc[0], acc[1], sim._cidx[2], sim._nl_n[2:5], sim.prm, r),
+        "Gear correct+predict sweep (field)": lambda r: _gear_sweeps(g.copy(), acc.copy(), ls.ref, sim._params, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
+        "wall forces (candidates)": lambda r: _walls(x, z, vx, vz, acc[0], acc[1], ls.cand, ls.wall_counts, sim._params, r),
         "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, mask, r),
-        "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(3, dtype=np.int64), r),
+        "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(1, REPORT), r),
         "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),
         "scatter forces": lambda r: _scatter(acc[0], acc[1], pi, pj, m, touching, buf, r),
     }
     print(f"N = 100, t_c = {t_c} cs, alpha = 2: {npairs} listed pairs, {m} in contact, "
-          f"{int(sim._nl_n[2:5].sum())} wall candidates")
+          f"{int(ls.wall_counts.sum())} wall candidates")
     print(f"whole step (Simulation.advance, median of 3 periods): {sorted(whole)[1]:.3f} us")
     total = 0.0
     for name, f in phases.items():

@@ -127,7 +127,8 @@ class Runner:
                 self.settled = self.settled and settled
                 self.settle_time += t_tap + t_again
             if cache is not None:
-                atomic_savez(cache, {"g": sim.g, "step": np.int64(sim.step), "dt": np.float64(sim.dt),
+                st = sim.get_state()
+                atomic_savez(cache, {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
                                      "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)})
         self.settle_seconds = time.perf_counter() - t0
         self.h_cm0 = sim.mean_height()
@@ -172,7 +173,7 @@ class Runner:
             if p_meas + 1 == c.displacement_periods:
                 self.map_end = sim.positions
             if (p_meas + 1) * self.n_blocks // c.periods != p_meas * self.n_blocks // c.periods:
-                self.block_sums.append(sim.obs[:3].copy())  # cumulative [steps, Σ⟨z⟩, Σ⟨v²⟩]
+                self.block_sums.append(sim.accumulated())  # cumulative [samples, Σ⟨z⟩, Σ⟨v²⟩]
 
     def _flux_positions(self) -> np.ndarray:
         p = self.sim.positions if self.config.flux_frame == "container" else self.sim.lab_positions()

@@ -19,18 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import engine
+from .contact.model import ContactModel
 from .container import Container
 from .params import ContactParameters
 
 INTEGRATORS = tuple(engine.INTEGRATORS)
-
-_ERROR_TEXT = {
-    1: "position became NaN or infinite",
-    2: "went through a lateral wall",
-    3: "went through the bottom",
-    4: "overlaps another grain by more than d0/2",
-    5: "has too many neighbours (neighbour-list capacity exceeded; grains collapsed onto each other)",
-}
+_ERROR_TEXT = {int(k): v for k, v in engine.ERROR_TEXT.items()}
 
 
 class SimulationError(RuntimeError):
@@ -43,7 +37,7 @@ class SimulationError(RuntimeError):
         self.grain = grain
         self.other = other
         what = _ERROR_TEXT.get(code, f"error {code}")
-        who = f"grain {grain}" + (f" (with grain {other})" if code == 4 else "")
+        who = f"grain {grain}" + (f" (with grain {other})" if code == engine.Error.OVERLAP else "")
         msg = f"simulation blew up at t = {time:.6g} cs (step {step}): {who} {what}"
         if detail:
             msg += f"; {detail}"
@@ -64,16 +58,20 @@ class ChunkStats:
 
 
 class Simulation:
-    """Disks of one diameter in a box, integrated by Gear-5 (default) or velocity Verlet.
+    """Disks in a box, integrated by Gear-5 (default) or velocity Verlet, with any contact model.
 
     Parameters
     ----------
     positions, velocities : (N, 2) arrays [mm], [mm/cs], container frame
         (x from the left wall, z from the bottom).
-    contact : the spring–dashpot constants.
+    contact : a :class:`~vibrobed.contact.model.ContactModel` (law, friction, rotation), or
+        the paper's linear constants as :class:`~vibrobed.params.ContactParameters`.
     container : box width and vibration.
     dt : time step [cs].
     diameter : d0 [mm]; gravity : g [mm/cs²] (0 switches it off).
+    diameters : (N,) grain diameters [mm] (polydisperse bed; masses ∝ d², m = 1 at d0);
+        None: all d0.
+    angular_velocities : (N,) [rad/cs] (rotation only; default 0).
     integrator : "gear5" or "verlet".
     clip_normal : clip attractive normal forces to zero (off in the paper's model).
     skin : Verlet-list skin [mm].
@@ -85,11 +83,13 @@ class Simulation:
         positions,
         velocities=None,
         *,
-        contact: ContactParameters,
+        contact: ContactModel | ContactParameters,
         container: Container,
         dt: float,
         diameter: float = 2.0,
         gravity: float = 1.0,
+        diameters=None,
+        angular_velocities=None,
         integrator: str = "gear5",
         clip_normal: bool = False,
         skin: float = 0.2,
@@ -111,62 +111,91 @@ class Simulation:
         self.n = n
         self.diameter = float(diameter)
         self.gravity = float(gravity)
-        self.contact = contact
         self.integrator = integrator
-        self.clip_normal = bool(clip_normal)
         self.skin = float(skin)
         self.dt = float(dt)
         self.step = int(step)
-        self._kernel = engine.INTEGRATORS[integrator]
-        self.prm = np.zeros(engine.N_PRM)
         self.container = container
-        self._set_parameters()
+        self._set_model(contact, clip_normal)
+        self.poly = diameters is not None
+        self._set_grains(diameters)
+        self._kernels = engine.make_kernels(self.model.law_id, self.model.coulomb, self.rotation, self.poly)
+        self._kernel = getattr(self._kernels, integrator)
+        self._params = self._make_params()
         cap_pairs = 8 * n + 16
+        ncx = max(1, int(container.width / (self.diameter + self.skin)))
         # 32-bit indices: the pair loops stream them every step, and at 10^5 grains
         # their memory traffic, not arithmetic, sets the speed
-        self._nl_i = np.zeros(cap_pairs, dtype=np.int32)
-        self._nl_j = np.zeros(cap_pairs, dtype=np.int32)
-        # pairs, rebuilds, wall candidates (left, right, bottom), rebuild-before-the-first-step flag
-        self._nl_n = np.zeros(6, dtype=np.int64)
-        self._ref = np.zeros((2, n))
-        ncx = max(1, int(container.width / (self.diameter + self.skin)))
-        self._head = np.zeros(max(4 * n, 4 * ncx) + 64, dtype=np.int64)
-        self._nxt = np.zeros(n, dtype=np.int64)
-        self._buf = np.zeros((4, cap_pairs))
-        self._cidx = np.zeros((3, cap_pairs), dtype=np.int32)  # contact indices; contact flags (bytes); wall candidates
-        self._acc = np.zeros((2, n))
-        self._info = np.zeros(engine.N_INFO, dtype=np.int64)
+        self._lists = engine.new_lists(n, cap_pairs, max(4 * n, 4 * ncx) + 64)
+        self._report = np.zeros(1, engine.REPORT)
+        nc = 3 if self.rotation else 2
+        self._acc = np.zeros((nc, n))
         self.obs = np.zeros(4)
-        self.g = np.zeros((6, 2, n))
-        self.g[0] = pos.T
-        self.g[1] = vel.T
-        engine.accelerations_at(
-            self.g[0, 0], self.g[0, 1], self.g[1, 0], self.g[1, 1], self.time, self.prm,
-            self._nl_i, self._nl_j, self._nl_n, self._ref, self._head, self._nxt, self._buf, self._cidx, self._acc, self._info,
-        )
+        self.g = np.zeros((6, nc, n))
+        self.g[0, :2] = pos.T
+        self.g[1, :2] = vel.T
+        if self.rotation and angular_velocities is not None:
+            w = np.asarray(angular_velocities, dtype=np.float64)
+            if w.shape != (n,) or not np.all(np.isfinite(w)):
+                raise ValueError(f"angular_velocities must be {n} finite values")
+            self.g[1, 2] = w
+        self._kernels.accelerations_at(self.g, self.g[1], self.time, self._params, self._lists, self._grains,
+                                       self._acc, self._report)
         self._raise_on_error(self.step)
         self.g[2] = self._acc
         self.g[3] = 0.0
         if integrator == "gear5":
             self.g[1] *= self.dt
             self.g[2] *= 0.5 * self.dt**2
-        self.last = ChunkStats(int(self._info[4]), int(self._info[5]), 0)
+        r = self._report[0]
+        self.last = ChunkStats(int(r["pair_contacts"]), int(r["wall_contacts"]), 0)
 
     # -- parameters ---------------------------------------------------------------
-    def _set_parameters(self) -> None:
-        c = self.contact
-        p = self.prm
-        p[engine.P_K] = c.spring_per_mass
-        p[engine.P_DN] = c.normal_dissipation
-        p[engine.P_DT] = c.tangential_dissipation
-        p[engine.P_WALL] = c.wall_dissipation_factor
-        p[engine.P_DIAM] = self.diameter
-        p[engine.P_WIDTH] = self.container.width
-        p[engine.P_G] = self.gravity
-        p[engine.P_ACC_AMP] = 0.0 if self.container.still else self.container.acceleration_amplitude
-        p[engine.P_OMEGA] = self.container.omega
-        p[engine.P_CLIP] = 1.0 if self.clip_normal else 0.0
-        p[engine.P_SKIN] = self.skin
+    def _set_model(self, contact, clip_normal: bool) -> None:
+        if isinstance(contact, ContactParameters):
+            self.model = ContactModel(wall_factor=contact.wall_dissipation_factor, clip_normal=bool(clip_normal))
+            k = contact.spring_per_mass
+            self._constants = {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": contact.normal_dissipation,
+                               "cn_wall": contact.normal_dissipation, "ct": contact.tangential_dissipation,
+                               "ct_wall": contact.tangential_dissipation}
+        elif isinstance(contact, ContactModel):
+            self.model = contact if not clip_normal else ContactModel(**{**contact.__dict__, "clip_normal": True})
+            self._constants = contact.constants()
+        else:
+            raise TypeError("contact must be a ContactModel or ContactParameters")
+        self.contact = contact
+        self.clip_normal = self.model.clip_normal
+        self.rotation = bool(self.model.rotation)
+
+    def _set_grains(self, diameters) -> None:
+        d0 = self.diameter
+        if diameters is None:
+            rad = np.full(1, 0.5 * d0)
+            mass = np.ones(1)
+        else:
+            d = np.asarray(diameters, dtype=np.float64)
+            if d.shape != (self.n,) or not np.all(np.isfinite(d) & (d > 0)):
+                raise ValueError(f"diameters must be {self.n} finite values > 0")
+            rad = 0.5 * d
+            mass = (d / d0) ** 2
+        inertia = mass * (2.0 * rad) ** 2 / 8.0  # solid disk: I = m d²/8
+        self.radii = rad if rad.size == self.n else np.full(self.n, rad[0])
+        self.masses = mass if mass.size == self.n else np.full(self.n, mass[0])
+        self._grains = engine.Grains(rad=rad, inv_mass=1.0 / mass, inv_inertia=1.0 / inertia)
+        self.max_diameter = float(2.0 * rad.max())
+
+    def _make_params(self) -> engine.Params:
+        c = self._constants
+        still = self.container.still
+        return engine.Params(
+            kn=c["kn"], kn_wall=c["kn_wall"], k2_ratio=c["k2_ratio"], cn=c["cn"], cn_wall=c["cn_wall"], ct=c["ct"],
+            ct_wall=c["ct_wall"], side_factor=float(self.model.wall_factor),
+            friction=float(self.model.friction or 0.0), kt_ratio=float(self.model.tangential_stiffness_ratio),
+            diam=self.diameter, width=float(self.container.width), skin=self.skin,
+            cutoff=self.max_diameter + self.skin, floor=0.0 if self.clip_normal else -math.inf, grav=self.gravity,
+            acc_amp=0.0 if still else float(self.container.acceleration_amplitude), omega=float(self.container.omega),
+            dt=self.dt,
+        )
 
     def set_container(self, container: Container, step: int = 0) -> None:
         """Change the vibration (same width) and restart the clock at ``step``."""
@@ -174,7 +203,7 @@ class Simulation:
             raise ValueError("the container width cannot change during a simulation")
         self.container = container
         self.step = int(step)
-        self._set_parameters()
+        self._params = self._make_params()
         self._invalidate_list()
 
     def set_dt(self, dt: float) -> None:
@@ -184,6 +213,7 @@ class Simulation:
             for k in range(1, 6):
                 self.g[k] *= ratio**k
         self.dt = float(dt)
+        self._params = self._make_params()
         self._invalidate_list()
 
     def _invalidate_list(self) -> None:
@@ -193,33 +223,38 @@ class Simulation:
         only when a grain has moved more than skin/2), so a chunk boundary costs no
         rebuild. A new phase (container or time step changed, state set without a
         list) starts from a fresh list, so a phase's result does not depend on how its
-        starting state was obtained (computed or loaded from a cache).
+        starting state was obtained (computed or loaded from a cache). The contacts'
+        history is carried into the new list by grain pair.
         """
-        self._nl_n[5] = 1
+        self._lists.stale[0] = 1
 
     # -- stepping -----------------------------------------------------------------
     def advance(self, n_steps: int) -> ChunkStats:
         """Advance by ``n_steps`` steps; raise :class:`SimulationError` on a blow-up."""
         if n_steps <= 0:
             return self.last
-        self._nl_n[1] = 0
-        self._kernel(
-            self.g, int(n_steps), self.step, self.dt, self.prm, self._nl_i, self._nl_j, self._nl_n,
-            self._ref, self._head, self._nxt, self._buf, self._cidx, self._acc, self.obs, self._info,
-        )
-        info = self._info
-        if info[0] != 0:
-            self.step += int(info[6])
-            self._raise_on_error(int(info[1]))
+        self._lists.rebuilds[0] = 0
+        self._report[0] = 0
+        self._kernel(self.g, int(n_steps), self.step, self._params, self._lists, self._grains, self._acc, self.obs,
+                     self._report)
+        r = self._report[0]
+        if r["status"] != 0:
+            self.step += int(r["done"])
+            self._raise_on_error(int(r["step"]))
         self.step += int(n_steps)
-        self.last = ChunkStats(int(info[4]), int(info[5]), int(info[7]))
+        self.last = ChunkStats(int(r["pair_contacts"]), int(r["wall_contacts"]), int(r["rebuilds"]))
         return self.last
 
+    def advance_to(self, time: float) -> ChunkStats:
+        """Advance to the step nearest ``time`` [cs] (never backwards)."""
+        return self.advance(int(round(time / self.dt)) - self.step)
+
     def _raise_on_error(self, step: int) -> None:
-        code = int(self._info[0])
+        r = self._report[0]
+        code = int(r["status"])
         if code == 0:
             return
-        grain, other = int(self._info[2]), int(self._info[3])
+        grain, other = int(r["grain"]), int(r["other"])
         x, z = self.g[0, 0, grain], self.g[0, 1, grain]
         raise SimulationError(code, step, step * self.dt, grain, other, f"its centre is at x = {x:.6g}, z = {z:.6g} mm")
 
@@ -232,13 +267,21 @@ class Simulation:
     @property
     def positions(self) -> np.ndarray:
         """(N, 2) positions in the container frame [mm]."""
-        return self.g[0].T.copy()
+        return self.g[0, :2].T.copy()
 
     @property
     def velocities(self) -> np.ndarray:
         """(N, 2) velocities relative to the container [mm/cs]."""
-        v = self.g[1].T.copy()
+        v = self.g[1, :2].T.copy()
         return v / self.dt if self.integrator == "gear5" else v
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        """(N,) angular velocities [rad/cs], counter-clockwise in the (x, z) plane (zeros without rotation)."""
+        if not self.rotation:
+            return np.zeros(self.n)
+        w = self.g[1, 2].copy()
+        return w / self.dt if self.integrator == "gear5" else w
 
     def lab_positions(self) -> np.ndarray:
         """(N, 2) positions in the lab frame [mm] (z + z0(t))."""
@@ -247,16 +290,26 @@ class Simulation:
         return p
 
     def kinetic_energy(self) -> float:
-        """Kinetic energy in the container frame, per unit grain mass [mm²/cs²]."""
+        """Translational kinetic energy in the container frame [m0 mm²/cs²] (per unit grain mass for equal grains)."""
         v = self.velocities
-        return 0.5 * float(np.sum(v * v))
+        return 0.5 * float(np.sum(self.masses[:, None] * v * v))
+
+    def rotational_energy(self) -> float:
+        """Rotational kinetic energy ½ Σ I ω² [m0 mm²/cs²]."""
+        w = self.angular_velocities
+        inertia = self.masses * (2.0 * self.radii) ** 2 / 8.0
+        return 0.5 * float(np.sum(inertia * w * w))
 
     def mean_height(self) -> float:
-        """Centre-of-mass height above the bottom [mm]."""
+        """Centre-of-mass height above the bottom [mm] (the grains' mean height)."""
         return float(np.mean(self.g[0, 1]))
 
     def reset_averages(self) -> None:
         self.obs[:] = 0.0
+
+    def accumulated(self) -> np.ndarray:
+        """The running sums behind :meth:`averages`: [samples, Σ⟨z⟩, Σ⟨v²⟩] (for block averages)."""
+        return self.obs[:3].copy()
 
     def averages(self) -> dict[str, float]:
         """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ⟨|v_cm|²⟩."""
@@ -267,27 +320,32 @@ class Simulation:
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
         """Everything needed to continue bit-identically (for checkpoints): the Gear or
-        Verlet state, clock, accumulated averages, and the pair list in use (its order
-        fixes the order in which contact forces are summed)."""
-        n_pairs = int(self._nl_n[0])
-        counts = self._nl_n[2:5].copy()
+        Verlet state, clock, accumulated averages, the pair list in use (its order fixes
+        the order in which contact forces are summed) and the contacts' history."""
+        ls = self._lists
+        n_pairs = int(ls.n_pairs[0])
+        counts = ls.wall_counts.copy()
         return {
             "g": self.g.copy(), "step": self.step, "dt": self.dt, "obs": self.obs.copy(),
-            "pairs": np.stack([self._nl_i[:n_pairs], self._nl_j[:n_pairs]]), "pair_ref": self._ref.copy(),
-            "walls": self._cidx[2, : int(counts.sum())].copy(), "wall_counts": counts,
-            "list_stale": int(self._nl_n[5]),
+            "pairs": np.stack([ls.pi[:n_pairs], ls.pj[:n_pairs]]), "pair_ref": ls.ref.copy(),
+            "walls": ls.cand[: int(counts.sum())].copy(), "wall_counts": counts,
+            "list_stale": int(ls.stale[0]), "pair_hist": ls.hist[:, :n_pairs].copy(), "wall_hist": ls.whist.copy(),
         }
 
     def set_state(self, state) -> None:
         """Set a state from :meth:`get_state`; without its pair list (e.g. only g, step,
-        dt, obs) the list is rebuilt before the next step."""
+        dt, obs) the list is rebuilt before the next step (and the history starts empty)."""
         g = np.asarray(state["g"], dtype=np.float64)
         if g.shape != self.g.shape:
             raise ValueError(f"state has shape {g.shape}, expected {self.g.shape}")
         self.g[...] = g
         self.step = int(state["step"])
         self.dt = float(state["dt"])
+        self._params = self._make_params()
         self.obs[:] = np.asarray(state["obs"], dtype=np.float64)
+        ls = self._lists
+        ls.hist[...] = 0.0
+        ls.whist[...] = 0.0
         if "pairs" not in state:
             self._invalidate_list()
             return
@@ -295,14 +353,21 @@ class Simulation:
         walls = np.asarray(state["walls"], dtype=np.int64)
         counts = np.asarray(state["wall_counts"], dtype=np.int64)
         n = self.n
-        ok = (pairs.shape[1] <= self._nl_i.size and walls.size == counts.sum() <= self._cidx.shape[1]
+        ok = (pairs.shape[1] <= ls.pi.size and walls.size == counts.sum() <= ls.cand.size
               and np.all((pairs >= 0) & (pairs < n)) and np.all((walls >= 0) & (walls < n)))
         if not ok:
             raise ValueError("state has an invalid pair list")
-        self._nl_n[0] = pairs.shape[1]
-        self._nl_i[: pairs.shape[1]] = pairs[0]
-        self._nl_j[: pairs.shape[1]] = pairs[1]
-        self._ref[...] = np.asarray(state["pair_ref"], dtype=np.float64)
-        self._cidx[2, : walls.size] = walls
-        self._nl_n[2:5] = counts
-        self._nl_n[5] = int(state.get("list_stale", 0))
+        m = pairs.shape[1]
+        ls.n_pairs[0] = m
+        ls.pi[:m] = pairs[0]
+        ls.pj[:m] = pairs[1]
+        ls.ref[...] = np.asarray(state["pair_ref"], dtype=np.float64)
+        ls.cand[: walls.size] = walls
+        ls.wall_counts[...] = counts
+        ls.stale[0] = int(state.get("list_stale", 0))
+        if "pair_hist" in state:
+            h = np.asarray(state["pair_hist"], dtype=np.float64).reshape(2, -1)
+            if h.shape[1] != m:
+                raise ValueError("state has a contact history that does not match its pair list")
+            ls.hist[:, :m] = h
+            ls.whist[...] = np.asarray(state["wall_hist"], dtype=np.float64)

@@ -56,7 +56,7 @@ def test_wall_candidates_give_every_wall_force():
     ref[5:10, 0] = WIDTH - 1.0 + rng.uniform(-0.05, 0.05, 5)
     cand = np.zeros(3 * len(ref), dtype=np.int64)
     counts = np.zeros(3, dtype=np.int64)
-    wall_candidates(ref[:, 0].copy(), ref[:, 1].copy(), sim.prm, cand, counts)
+    wall_candidates(ref[:, 0].copy(), ref[:, 1].copy(), np.array([sim.diameter / 2]), sim.skin, WIDTH, cand, counts)
     assert counts.sum() < len(ref) / 2  # it is a selection, not everything
     for _ in range(20):
         ang = rng.uniform(0, 2 * math.pi, len(ref))
@@ -66,7 +66,7 @@ def test_wall_candidates_give_every_wall_force():
         ax = np.zeros(len(pos))
         az = np.zeros(len(pos))
         nw = wall_forces(pos[:, 0].copy(), pos[:, 1].copy(), vel[:, 0].copy(), vel[:, 1].copy(), 1.0, ax, az,
-                         cand, counts, sim.prm)
+                         cand, counts, sim._params)
         expected, n_expected = _numpy_wall_accel(pos, vel, sim)
         np.testing.assert_allclose(np.c_[ax, az], expected, rtol=1e-12, atol=1e-12)
         assert nw == n_expected
@@ -74,8 +74,8 @@ def test_wall_candidates_give_every_wall_force():
 
 def test_collected_contacts_are_the_touching_pairs():
     sim = _shaken_bed()
-    n_pairs = int(sim._nl_n[0])
-    pi, pj = sim._nl_i[:n_pairs].copy(), sim._nl_j[:n_pairs].copy()
+    n_pairs = int(sim._lists.n_pairs[0])
+    pi, pj = sim._lists.pi[:n_pairs].copy(), sim._lists.pj[:n_pairs].copy()
     x, z = sim.positions[:, 0].copy(), sim.positions[:, 1].copy()
     touching = np.zeros(n_pairs, dtype=np.int64)
     mask = np.zeros(n_pairs, dtype=np.uint8)

@@ -1,4 +1,4 @@
-"""Contact forces of the linear spring–dashpot model with viscous tangential friction.
+"""The paper's contact law on equal disks, in its fast form; escapes; wall candidates.
 
 Paper Eqs. 1–3, per unit grain mass (so ``K`` means K/m0 [cs⁻²] and the dashpots
 D_n, D_t [cs⁻¹] act on velocities directly). For a pair (i, j) with overlap
@@ -8,16 +8,14 @@ velocity of the surfaces), the acceleration of i is
 
     a_i = −(K δ + D_n w·n) n − D_t (w·t) t,        a_j = −a_i.
 
-The normal force is not clipped at zero unless ``clip`` is set (SPEC §3).
+The normal force is :func:`vibrobed.contact.linear.normal` (not clipped unless
+``floor`` = 0, SPEC §3). These are the passes the kernels use for the paper's model
+(linear law, viscous tangential dashpot, equal disks, no rotation); every other
+combination goes through :mod:`.generic`.
 
 Walls are the lateral planes x = 0 and x = L and the bottom z = 0, all at rest in
 the container frame in which the engine integrates; the lateral walls dissipate with
-D̃ = wall_factor × D, the bottom with D. The time-dependent gravity of that frame,
-``g_eff(t) = −g + A0 ω² sin(ω t)``, enters as a uniform acceleration.
-
-Error codes written to ``err[0]`` (with the grain(s) in ``err[1:3]``):
-1 NaN/inf, 2 grain through a lateral wall, 3 grain through the bottom,
-4 pair overlap above d0/2, 5 neighbour-list capacity exceeded.
+D̃ = side_factor × D, the bottom with D. Errors are the named codes of :mod:`.layout`.
 """
 
 from __future__ import annotations
@@ -25,71 +23,55 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
-# indices into the packed parameter array ``prm``
-P_K, P_DN, P_DT, P_WALL, P_DIAM, P_WIDTH, P_G, P_ACC_AMP, P_OMEGA, P_CLIP, P_SKIN = range(11)
-N_PRM = 11
+from .._jit import njit
+from ..contact.linear import normal_force
+from .layout import ERR_BOTTOM, ERR_NAN, ERR_OVERLAP, ERR_SIDE_WALL
 
-ERR_NONE, ERR_NAN, ERR_SIDE_WALL, ERR_BOTTOM, ERR_OVERLAP, ERR_CAPACITY = range(6)
 _BIG = 1.0e12  # |coordinate| beyond which a grain counts as escaped [mm]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def normal_force(k, dn, delta, vn, floor):
-    """Normal force magnitude per unit mass, K δ + D_n v_n (Eqs. 1–2), raised to at
-    least ``floor``: 0 clips the attraction at the end of a contact, −inf leaves it.
-    A select, not a branch (NaN passes through), so loops calling it vectorise."""
-    f = k * delta + dn * vn
-    return floor if floor > f else f
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def force_floor(prm):
-    """The ``floor`` of :func:`normal_force` for this parameter set."""
-    return 0.0 if prm[P_CLIP] != 0.0 else -math.inf
-
-
 @njit(cache=True, error_model="numpy")
-def wall_candidates(x, z, prm, cand, counts):
+def wall_candidates(x, z, rad, skin, width, cand, counts):
     """List the grains that can touch a wall before the next pair-list rebuild.
 
     Called at every rebuild with the reference positions. Until the next rebuild every
     grain stays within skin/2 of its reference position (the integrator's alarm
-    enforces it), so a grain whose centre is at least rad + skin/2 from a wall cannot
-    reach it. ``cand`` gets the left-wall, right-wall and bottom candidates in that
+    enforces it), so a grain whose centre is at least its radius + skin/2 from a wall
+    cannot reach it. ``rad`` is the radius of every grain (an array of size 1: all
+    equal). ``cand`` gets the left-wall, right-wall and bottom candidates in that
     order, ``counts`` their numbers.
     """
-    rad = 0.5 * prm[P_DIAM]
-    reach = rad + 0.5 * prm[P_SKIN]
-    right = prm[P_WIDTH] - reach
+    one = rad.size == 1
+    half = 0.5 * skin
     n = 0
     for i in range(x.size):
         cand[n] = i
-        n += x[i] < reach
+        n += x[i] < (rad[0] if one else rad[i]) + half
     counts[0] = n
     for i in range(x.size):
         cand[n] = i
-        n += x[i] > right
+        n += x[i] > width - (rad[0] if one else rad[i]) - half
     counts[1] = n - counts[0]
     for i in range(x.size):
         cand[n] = i
-        n += z[i] < reach
+        n += z[i] < (rad[0] if one else rad[i]) + half
     counts[2] = n - counts[0] - counts[1]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
-def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, prm):
+@njit(cache=True, error_model="numpy")
+def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p):
     """Add the wall forces on the candidate grains (:func:`wall_candidates`) to ax, az;
     return the number of wall contacts."""
-    k = prm[P_K]
-    dn = prm[P_DN]
-    dt_ = prm[P_DT]
-    dn_w = prm[P_WALL] * dn
-    dt_w = prm[P_WALL] * dt_
-    rad = 0.5 * prm[P_DIAM]
-    right = prm[P_WIDTH] - rad
-    floor = force_floor(prm)
+    return _wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p.kn_wall, p.cn_wall, p.ct_wall, p.side_factor,
+                        0.5 * p.diam, p.width, p.floor)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
+def _wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, k, dn, dt_, side, rad, width, floor):
+    dn_w = side * dn
+    dt_w = side * dt_
+    right = width - rad
     n_left = counts[0]
     n_side = n_left + counts[1]
     n_all = n_side + counts[2]
@@ -123,22 +105,23 @@ def inside_box(x, z, width):
 
 
 @njit(cache=True, error_model="numpy")
-def classify_escape(x, z, width, err):
-    """Find the first grain outside the box and record why in ``err``."""
+def classify_escape(x, z, width, report):
+    """Find the first grain outside the box and record why in ``report``."""
+    r = report[0]
     for i in range(x.size):
         xi = x[i]
         zi = z[i]
         if not (xi == xi and zi == zi and abs(zi) < _BIG):
-            err[0] = ERR_NAN
-            err[1] = i
+            r.status = ERR_NAN
+            r.grain = i
             return
         if not (0.0 <= xi <= width):
-            err[0] = ERR_SIDE_WALL
-            err[1] = i
+            r.status = ERR_SIDE_WALL
+            r.grain = i
             return
         if zi < 0.0:
-            err[0] = ERR_BOTTOM
-            err[1] = i
+            r.status = ERR_BOTTOM
+            r.grain = i
             return
 
 
@@ -188,9 +171,9 @@ def collect_contacts(x, z, pi, pj, npairs, d02, touching, mask):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, min2, err):
+def gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, min2, report):
     """Rows (dx, dz, wx, wz) of ``buf`` for the m collected contacts; flags an overlap
-    above d0/2 (squared distance below ``min2``) in ``err``."""
+    above d0/2 (squared distance below ``min2``) in ``report``."""
     for q in range(m):
         # indices read from memory are cast to unsigned: numba then skips the
         # negative-index wraparound on every access (halves the cost of this loop)
@@ -204,9 +187,10 @@ def gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, min2, err):
         buf[2, q] = (vx[i] - vx[j]) * vscale
         buf[3, q] = (vz[i] - vz[j]) * vscale
         if dx * dx + dz * dz < min2:
-            err[0] = ERR_OVERLAP
-            err[1] = i
-            err[2] = j
+            r = report[0]
+            r.status = ERR_OVERLAP
+            r.grain = i
+            r.other = j
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -226,7 +210,7 @@ def scatter_contacts(ax, az, pi, pj, touching, m, buf):
 
 
 @njit(cache=True, error_model="numpy")
-def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cidx):
+def pair_forces(x, z, vx, vz, vscale, ax, az, lists, p, report):
     """Add the pair forces over the neighbour list; return the pair-contact count.
 
     Four passes, each short and branch-free where it matters: (1) test every listed
@@ -235,11 +219,11 @@ def pair_forces(x, z, vx, vz, vscale, ax, az, pi, pj, npairs, prm, err, buf, cid
     ``buf``; (3) the force law on them, a loop that vectorises; (4) scatter the forces
     onto both grains.
     """
-    d0 = prm[P_DIAM]
+    d0 = p.diam
     d02 = d0 * d0
-    touching = cidx[0]
-    m = collect_contacts(x, z, pi, pj, npairs, d02, touching, cidx[1].view(np.uint8))
-    gather_contacts(x, z, vx, vz, vscale, pi, pj, touching, m, buf, 0.25 * d02, err)
-    _pair_contact_forces(buf, m, prm[P_K], prm[P_DN], prm[P_DT], d0, force_floor(prm))
-    scatter_contacts(ax, az, pi, pj, touching, m, buf)
+    touching = lists.touching
+    m = collect_contacts(x, z, lists.pi, lists.pj, lists.n_pairs[0], d02, touching, lists.mask)
+    gather_contacts(x, z, vx, vz, vscale, lists.pi, lists.pj, touching, m, lists.buf, 0.25 * d02, report)
+    _pair_contact_forces(lists.buf, m, p.kn, p.cn, p.ct, d0, p.floor)
+    scatter_contacts(ax, az, lists.pi, lists.pj, touching, m, lists.buf)
     return m

@@ -5,19 +5,27 @@ Both run a whole chunk of steps inside one compiled call. The order of one step 
     predict → (rebuild the pair list if a grain moved > skin/2) → forces at the
     predicted positions and velocities → correct → accumulate observables.
 
-The pair list carries over from one chunk to the next (``nl_n[5]`` set asks for a
+The pair list carries over from one chunk to the next (``lists.stale`` set asks for a
 rebuild before the first step), so a chunk boundary costs no rebuild; a checkpoint
-stores the list with the state, so a run resumed from a chunk boundary is
-bit-identical to an uninterrupted one.
+stores the list (and the contacts' history) with the state, so a run resumed from a
+chunk boundary is bit-identical to an uninterrupted one.
 
-State layout ``g[k, c, i]``: derivative order k, component c (0 = x, 1 = z), grain i.
+State layout ``g[k, c, i]``: derivative order k, component c (0 = x, 1 = z, 2 = the
+rotation angle φ when grains rotate), grain i.
 
 * Gear (Allen & Tildesley, App. E): scaled derivatives ``g[k] = dt^k/k! · d^k r/dt^k``
   for k = 0..5. Predictor: the Pascal-triangle Taylor step. Corrector with
   ``Δ = dt²/2 · a(predicted) − g[2]`` and the coefficients for second-order equations
-  with velocity-dependent forces, (3/16, 251/360, 1, 11/18, 1/6, 1/60).
+  with velocity-dependent forces, (3/16, 251/360, 1, 11/18, 1/6, 1/60). The angle is
+  integrated by the same scheme.
 * Velocity Verlet: ``g[0]`` position, ``g[1]`` velocity, ``g[2]`` acceleration, ``g[3]``
   scratch. The dashpots see the explicit velocity estimate ``v + a dt``.
+
+Kernels are specialised per contact model by :func:`make_kernels`: the law's registry
+id and the friction, rotation and polydispersity switches are compile-time constants
+(closure cells holding only ints and bools, so numba's cache keys stay stable), and the
+paper's model (linear, viscous, equal disks, no rotation) runs the vectorised passes of
+:mod:`.forces`; every other combination the passes of :mod:`.generic`.
 
 Subnormal floats: in free flight and in resting contacts the Gear corrections of the
 higher derivatives (and the velocities of a bed at rest) decay geometrically into
@@ -27,31 +35,22 @@ corrector flushes |g[k]| below ``TINY`` = 1e-200 (in units of mm) to zero in sof
 10²⁰⁰ below any physical scale.
 
 ``obs`` accumulates on every OBS_EVERY-th step: [samples, ⟨z⟩, ⟨v²⟩, |v_cm|²] (⟨⟩ = mean over grains).
-``info`` returns [status, step, grain, grain2, pair contacts, wall contacts,
-steps done, list rebuilds].
+The kernel fills ``report`` (:data:`.layout.REPORT`) after each chunk.
 """
 
 from __future__ import annotations
 
-import math
+from functools import cache
+from types import SimpleNamespace
 
-from numba import njit
+import numpy as np
 
-from .forces import (
-    ERR_CAPACITY,
-    P_ACC_AMP,
-    P_DIAM,
-    P_G,
-    P_OMEGA,
-    P_SKIN,
-    P_WIDTH,
-    classify_escape,
-    inside_box,
-    pair_forces,
-    wall_candidates,
-    wall_forces,
-)
+from .._jit import njit
+from .drive import g_eff
+from .forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
 from .fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
+from .generic import WALTON_BRAUN, carry_history, generic_pair_forces, generic_wall_forces, save_history
+from .layout import ERR_CAPACITY
 from .neighbours import build_pairs
 
 TINY = 1.0e-200
@@ -70,9 +69,6 @@ GEAR_C3 = 11.0 / 18.0
 GEAR_C4 = 1.0 / 6.0
 GEAR_C5 = 1.0 / 60.0
 
-I_STATUS, I_STEP, I_GRAIN, I_GRAIN2, I_PAIR_CONTACTS, I_WALL_CONTACTS, I_DONE, I_REBUILDS = range(8)
-N_INFO = 8
-
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _flush(v):
@@ -81,48 +77,61 @@ def _flush(v):
     return v
 
 
-@njit(cache=True, error_model="numpy")
-def _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err):
-    """Rebuild the pair list (``nl_n[0]`` pairs) and the wall candidates (``cidx[2]``,
-    counts in ``nl_n[2:5]``); count the rebuild in ``nl_n[1]``."""
-    cutoff = prm[P_DIAM] + prm[P_SKIN]
-    n = build_pairs(x, z, prm[P_WIDTH], cutoff, head, nxt, nl_i, nl_j, ref)
-    if n > nl_i.size:
-        err[0] = ERR_CAPACITY
-        err[1] = 0
-        n = nl_i.size
-    nl_n[0] = n
-    nl_n[1] += 1
-    nl_n[5] = 0
-    wall_candidates(x, z, prm, cidx[2], nl_n[2:5])
+@njit(cache=True, error_model="numpy", inline="always")
+def _rebuild(hist_on, x, z, p, lists, grains, report):
+    """Rebuild the pair list and the wall candidates; count the rebuild. With per-contact
+    history, each contact's history follows it into the new list."""
+    n = x.size
+    m = save_history(lists, n) if hist_on else 0
+    npairs = build_pairs(x, z, p.width, p.cutoff, lists.head, lists.nxt, lists.pi, lists.pj, lists.ref)
+    if npairs > lists.pi.size:
+        r = report[0]
+        r.status = ERR_CAPACITY
+        r.grain = 0
+        npairs = lists.pi.size
+    lists.n_pairs[0] = npairs
+    lists.rebuilds[0] += 1
+    lists.stale[0] = 0
+    if hist_on:
+        carry_history(lists, n, m)
+    wall_candidates(x, z, grains.rad, p.skin, p.width, lists.cand, lists.wall_counts)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(x, z, vx, vz, vscale, alarm, first, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, err, npc, nw):
+def _step_forces(law, friction, rotation, poly, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains, acc, report,
+                 npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
-    alarm classify an escaped or NaN grain (recorded in ``err``), else rebuild the list
+    alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
     contacts, wall contacts); on an error the previous counts."""
+    hist_on = friction or law == WALTON_BRAUN
+    fast = law == 0 and not friction and not rotation and not poly
     if alarm:
-        classify_escape(x, z, prm[P_WIDTH], err)
-    if err[0] != 0:
+        classify_escape(x, z, p.width, report)
+    if report[0].status != 0:
         return npc, nw
-    if alarm or (first and nl_n[5] != 0):
-        _rebuild(x, z, prm, nl_i, nl_j, nl_n, ref, head, nxt, cidx, err)
-    nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], cidx[2], nl_n[2:5], prm)
-    npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], nl_i, nl_j, nl_n[0], prm, err, buf, cidx)
+    if alarm or (first and lists.stale[0] != 0):
+        _rebuild(hist_on, x, z, p, lists, grains, report)
+    aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
+    if fast:
+        nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
+        npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
+    else:
+        nw = generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                 lists, grains, p)
+        npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                  lists, grains, p, report)
     return npc, nw
 
 
 @njit(cache=True, error_model="numpy")
-def _report(info, err, step, npc, nw, done):
-    info[0] = err[0]
-    info[1] = step
-    info[2] = err[1]
-    info[3] = err[2]
-    info[4] = npc
-    info[5] = nw
-    info[6] = done
+def _report(report, step, npc, nw, done, lists):
+    r = report[0]
+    r.step = step
+    r.pair_contacts = npc
+    r.wall_contacts = nw
+    r.done = done
+    r.rebuilds = lists.rebuilds[0]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -162,23 +171,23 @@ def _gear_predict(r0, r1, r2, r3, r4, r5):
     )
 
 
-def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
+def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool, rotation: bool):
     """Compile one specialisation of the per-grain sweep (the flags must be
     compile-time constants, or the loop does not vectorise)."""
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-    def gear_pass(g, acc, ref, h2, inv_dt, geff, prm, obs):
+    def gear_pass(g, acc, ref, h2, inv_dt, geff, p, obs):
         """One vectorised sweep over the grains: correct (from ``acc``), accumulate the
-        observables (if ``do_obs``), predict the next step, and set ``acc`` to gravity +
-        wall forces there.
+        observables (if ``do_obs``), predict the next step, and set ``acc`` to the field
+        there (walls and pairs add to it).
 
-        Returns (wall contacts, alarm): the alarm is raised when a grain moved more
-        than skin/2 since the list was built, or is out of the box or NaN; the caller
-        then tells which (:func:`.forces.classify_escape`).
+        Returns the alarm: raised when a grain moved more than skin/2 since the list was
+        built, or is out of the box or NaN; the caller then tells which
+        (:func:`.forces.classify_escape`).
         """
         n = g.shape[2]
-        width = prm[P_WIDTH]
-        half_skin2 = (0.5 * prm[P_SKIN]) ** 2
+        width = p.width
+        half_skin2 = (0.5 * p.skin) ** 2
         alarm = False
         sz = 0.0
         sv2 = 0.0
@@ -207,6 +216,14 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
                 alarm |= not within
             g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i] = x0, x1, x2, x3, x4, x5
             g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i] = z0, z1, z2, z3, z4, z5
+            if rotation:
+                a0, a1, a2, a3, a4, a5 = g[0, 2, i], g[1, 2, i], g[2, 2, i], g[3, 2, i], g[4, 2, i], g[5, 2, i]
+                if do_correct:
+                    a0, a1, a2, a3, a4, a5 = _gear_correct(a0, a1, a2, a3, a4, a5, h2 * acc[2, i] - a2)
+                if do_predict:
+                    a0, a1, a2, a3, a4, a5 = _gear_predict(a0, a1, a2, a3, a4, a5)
+                    acc[2, i] = 0.0
+                g[0, 2, i], g[1, 2, i], g[2, 2, i], g[3, 2, i], g[4, 2, i], g[5, 2, i] = a0, a1, a2, a3, a4, a5
         if do_obs:
             _add_sample(obs, n, sz, sv2, svx, svz, inv_dt)
         return alarm
@@ -214,72 +231,7 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool):
     return gear_pass
 
 
-_PREDICT = _make_gear_pass(False, True, False)
-_CORRECT_PREDICT = _make_gear_pass(True, True, False)
-_CORRECT_OBS_PREDICT = _make_gear_pass(True, True, True)
-_CORRECT_OBS = _make_gear_pass(True, False, True)
-_CORRECT = _make_gear_pass(True, False, False)
-
-
-@njit(cache=True, error_model="numpy")
-def gear5_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
-    """Advance the scaled Gear state ``g`` (6, 2, N) by ``n_steps`` steps of ``dt``.
-
-    The corrector of step s and the predictor of step s + 1 run in one fused sweep over
-    the grains; wall forces (candidates only) and pair forces follow.
-    """
-    old = ftz_enter()
-    _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info)
-    ftz_exit(old)
-
-
-@njit(cache=True, error_model="numpy")
-def _gear5_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
-    inv_dt = 1.0 / dt
-    h2 = 0.5 * dt * dt
-    err = info[1:4].copy()
-    err[:] = 0
-    acc_amp = prm[P_ACC_AMP]
-    omega = prm[P_OMEGA]
-    grav = prm[P_G]
-    x = g[0, 0]
-    z = g[0, 1]
-    npc = 0
-    nw = 0
-    t = (step0 + 1) * dt
-    alarm = _PREDICT(g, acc, ref, h2, inv_dt, -grav + acc_amp * math.sin(omega * t), prm, obs)
-    for s in range(n_steps):
-        step = step0 + s + 1
-        npc, nw = _step_forces(x, z, g[1, 0], g[1, 1], inv_dt, alarm, s == 0, prm, nl_i, nl_j, nl_n, ref, head,
-                               nxt, buf, cidx, acc, err, npc, nw)
-        if err[0] != 0:
-            _report(info, err, step, npc, nw, s)
-            info[7] = nl_n[1]
-            return
-        sample = step % OBS_EVERY == 0
-        if s < n_steps - 1:
-            geff = -grav + acc_amp * math.sin(omega * ((step + 1) * dt))
-            if sample:
-                alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
-            else:
-                alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, prm, obs)
-        elif sample:
-            _CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
-        else:
-            _CORRECT(g, acc, ref, h2, inv_dt, 0.0, prm, obs)
-    _report(info, err, step0 + n_steps, npc, nw, n_steps)
-    info[7] = nl_n[1]
-
-
-@njit(cache=True, error_model="numpy")
-def verlet_run(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
-    """Advance the velocity-Verlet state ``g`` (6, 2, N) by ``n_steps`` steps."""
-    old = ftz_enter()
-    _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info)
-    ftz_exit(old)
-
-
-def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
+def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool, rotation: bool):
     """Compile one specialisation of the velocity-Verlet sweep (compile-time flags).
 
     Between chunks g[1] is the velocity and g[2] the acceleration at the current step;
@@ -288,15 +240,16 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
     """
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-    def verlet_pass(g, acc, ref, dt, geff, prm, obs):
+    def verlet_pass(g, acc, ref, dt, geff, p, obs):
         """Kick with ``acc`` (if ``do_kick``; observables if ``do_obs``), then half kick
         and drift (if ``do_drift``): positions, the velocity estimate ``v + a dt`` for
         the dashpots in g[3], the field g_eff in ``acc``. Returns the alarm (as for the
         Gear sweep)."""
         n = g.shape[2]
+        nc = 3 if rotation else 2
         hdt = 0.5 * dt
-        width = prm[P_WIDTH]
-        half_skin2 = (0.5 * prm[P_SKIN]) ** 2
+        width = p.width
+        half_skin2 = (0.5 * p.skin) ** 2
         alarm = False
         sz = 0.0
         sv2 = 0.0
@@ -340,6 +293,17 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
                 g[2, 1, i] = az
             g[1, 0, i] = vx
             g[1, 1, i] = vz
+            for c in range(2, nc):  # the rotation angle
+                aa = acc[c, i] if do_kick else g[2, c, i]
+                w = _flush(g[1, c, i] + hdt * aa) if do_kick else g[1, c, i]
+                if do_drift:
+                    w = w + hdt * aa
+                    g[0, c, i] += dt * w
+                    g[3, c, i] = w + hdt * aa
+                    acc[c, i] = 0.0
+                else:
+                    g[2, c, i] = aa
+                g[1, c, i] = w
         if do_obs:
             _add_sample(obs, n, sz, sv2, svx, svz, 1.0)
         return alarm
@@ -347,59 +311,156 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool):
     return verlet_pass
 
 
-_V_DRIFT = _make_verlet_pass(False, True, False)
-_V_KICK_DRIFT = _make_verlet_pass(True, True, False)
-_V_KICK_OBS_DRIFT = _make_verlet_pass(True, True, True)
-_V_KICK = _make_verlet_pass(True, False, False)
-_V_KICK_OBS = _make_verlet_pass(True, False, True)
+_G = {rot: [_make_gear_pass(c, pr, o, rot) for c, pr, o in
+            ((False, True, False), (True, True, False), (True, True, True), (True, False, True), (True, False, False))]
+      for rot in (False, True)}
+_V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
+            ((False, True, False), (True, True, False), (True, True, True), (True, False, False), (True, False, True))]
+      for rot in (False, True)}
+# module-level names: kernels reach the passes as globals, never through closure cells
+(_PREDICT, _CORRECT_PREDICT, _CORRECT_OBS_PREDICT, _CORRECT_OBS, _CORRECT) = _G[False]
+(_PREDICT_R, _CORRECT_PREDICT_R, _CORRECT_OBS_PREDICT_R, _CORRECT_OBS_R, _CORRECT_R) = _G[True]
+(_V_DRIFT, _V_KICK_DRIFT, _V_KICK_OBS_DRIFT, _V_KICK, _V_KICK_OBS) = _V[False]
+(_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-@njit(cache=True, error_model="numpy")
-def _verlet_steps(g, n_steps, step0, dt, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, obs, info):
-    err = info[1:4].copy()
-    err[:] = 0
-    acc_amp = prm[P_ACC_AMP]
-    omega = prm[P_OMEGA]
-    grav = prm[P_G]
-    x = g[0, 0]
-    z = g[0, 1]
-    npc = 0
-    nw = 0
-    alarm = _V_DRIFT(g, acc, ref, dt, -grav + acc_amp * math.sin(omega * ((step0 + 1) * dt)), prm, obs)
-    for s in range(n_steps):
-        step = step0 + s + 1
-        npc, nw = _step_forces(x, z, g[3, 0], g[3, 1], 1.0, alarm, s == 0, prm, nl_i, nl_j, nl_n, ref, head,
-                               nxt, buf, cidx, acc, err, npc, nw)
-        if err[0] != 0:
-            _report(info, err, step, npc, nw, s)
-            info[7] = nl_n[1]
-            return
-        sample = step % OBS_EVERY == 0
-        if s < n_steps - 1:
-            geff = -grav + acc_amp * math.sin(omega * ((step + 1) * dt))
-            if sample:
-                alarm = _V_KICK_OBS_DRIFT(g, acc, ref, dt, geff, prm, obs)
-            else:
-                alarm = _V_KICK_DRIFT(g, acc, ref, dt, geff, prm, obs)
-        elif sample:
-            _V_KICK_OBS(g, acc, ref, dt, 0.0, prm, obs)
+def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool):
+    @njit(cache=True, error_model="numpy")
+    def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
+        """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
+
+        The corrector of step s and the predictor of step s + 1 run in one fused sweep over
+        the grains; wall forces (candidates only) and pair forces follow.
+        """
+        old = ftz_enter()
+        dt = p.dt
+        inv_dt = 1.0 / dt
+        h2 = 0.5 * dt * dt
+        ref = lists.ref
+        x = g[0, 0]
+        z = g[0, 1]
+        om = g[1, g.shape[1] - 1]
+        npc = 0
+        nw = 0
+        geff = g_eff(p, (step0 + 1) * dt)
+        if rotation:
+            alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
         else:
-            _V_KICK(g, acc, ref, dt, 0.0, prm, obs)
-    _report(info, err, step0 + n_steps, npc, nw, n_steps)
-    info[7] = nl_n[1]
+            alarm = _PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+        for s in range(n_steps):
+            step = step0 + s + 1
+            npc, nw = _step_forces(law, friction, rotation, poly, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+                                   p, lists, grains, acc, report, npc, nw)
+            if report[0].status != 0:
+                _report(report, step, npc, nw, s, lists)
+                ftz_exit(old)
+                return
+            sample = step % OBS_EVERY == 0
+            if s < n_steps - 1:
+                geff = g_eff(p, (step + 1) * dt)
+                if rotation:
+                    if sample:
+                        alarm = _CORRECT_OBS_PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
+                    else:
+                        alarm = _CORRECT_PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
+                elif sample:
+                    alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+                else:
+                    alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+            elif rotation:
+                if sample:
+                    _CORRECT_OBS_R(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+                else:
+                    _CORRECT_R(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+            elif sample:
+                _CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+            else:
+                _CORRECT(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+        _report(report, step0 + n_steps, npc, nw, n_steps, lists)
+        ftz_exit(old)
+
+    return run
 
 
-@njit(cache=True, error_model="numpy")
-def accelerations_at(x, z, vx, vz, t, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, info):
-    """One force evaluation (fresh pair list) for initialising an integrator."""
-    err = info[1:4].copy()
-    err[:] = 0
-    old = ftz_enter()
-    geff = -prm[P_G] + prm[P_ACC_AMP] * math.sin(prm[P_OMEGA] * t)
-    acc[0, :] = 0.0
-    acc[1, :] = geff
-    # as after an alarm: classify an escaped or NaN grain, else build the list
-    npc, nw = _step_forces(x, z, vx, vz, 1.0, True, True, prm, nl_i, nl_j, nl_n, ref, head, nxt, buf, cidx, acc, err, 0, 0)
-    ftz_exit(old)
-    _report(info, err, 0, npc, nw, 0)
-    info[7] = nl_n[1]
+def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool):
+    @njit(cache=True, error_model="numpy")
+    def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
+        """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
+        old = ftz_enter()
+        dt = p.dt
+        ref = lists.ref
+        x = g[0, 0]
+        z = g[0, 1]
+        om = g[3, g.shape[1] - 1]
+        npc = 0
+        nw = 0
+        geff = g_eff(p, (step0 + 1) * dt)
+        if rotation:
+            alarm = _V_DRIFT_R(g, acc, ref, dt, geff, p, obs)
+        else:
+            alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
+        for s in range(n_steps):
+            step = step0 + s + 1
+            npc, nw = _step_forces(law, friction, rotation, poly, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+                                   p, lists, grains, acc, report, npc, nw)
+            if report[0].status != 0:
+                _report(report, step, npc, nw, s, lists)
+                ftz_exit(old)
+                return
+            sample = step % OBS_EVERY == 0
+            if s < n_steps - 1:
+                geff = g_eff(p, (step + 1) * dt)
+                if rotation:
+                    if sample:
+                        alarm = _V_KICK_OBS_DRIFT_R(g, acc, ref, dt, geff, p, obs)
+                    else:
+                        alarm = _V_KICK_DRIFT_R(g, acc, ref, dt, geff, p, obs)
+                elif sample:
+                    alarm = _V_KICK_OBS_DRIFT(g, acc, ref, dt, geff, p, obs)
+                else:
+                    alarm = _V_KICK_DRIFT(g, acc, ref, dt, geff, p, obs)
+            elif rotation:
+                if sample:
+                    _V_KICK_OBS_R(g, acc, ref, dt, 0.0, p, obs)
+                else:
+                    _V_KICK_R(g, acc, ref, dt, 0.0, p, obs)
+            elif sample:
+                _V_KICK_OBS(g, acc, ref, dt, 0.0, p, obs)
+            else:
+                _V_KICK(g, acc, ref, dt, 0.0, p, obs)
+        _report(report, step0 + n_steps, npc, nw, n_steps, lists)
+        ftz_exit(old)
+
+    return run
+
+
+def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool):
+    @njit(cache=True, error_model="numpy")
+    def accelerations_at(g, vel, t, p, lists, grains, acc, report):
+        """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
+        ``vel`` holds the velocities (mm/cs; the angular one last with rotation)."""
+        old = ftz_enter()
+        acc[:, :] = 0.0
+        acc[1, :] = g_eff(p, t)
+        om = vel[vel.shape[0] - 1]
+        # as after an alarm: classify an escaped or NaN grain, else build the list
+        npc, nw = _step_forces(law, friction, rotation, poly, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+                               p, lists, grains, acc, report, 0, 0)
+        ftz_exit(old)
+        _report(report, 0, npc, nw, 0, lists)
+
+    return accelerations_at
+
+
+@cache
+def make_kernels(law: int, friction: bool, rotation: bool, poly: bool) -> SimpleNamespace:
+    """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
+    ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
+    ``accelerations_at``. Compiled on first use, then cached on disk."""
+    key = (int(law), bool(friction), bool(rotation), bool(poly))
+    return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
+                           accelerations_at=_make_accelerations(*key))
+
+
+INTEGRATORS = ("gear5", "verlet")
+_ = np

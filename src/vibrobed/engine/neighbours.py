@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+from .._jit import njit
 
 
 @njit(cache=True, error_model="numpy", inline="always")

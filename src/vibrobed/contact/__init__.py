@@ -1,0 +1,12 @@
+"""Contact laws: one module per law, found through :mod:`.registry`.
+
+``vibrobed.contact.model.ContactModel`` combines a normal law (``linear``, ``hertz``,
+``walton_braun``) with a tangential law (the paper's viscous one, or Coulomb friction
+with a tangential spring), rotation and polydispersity, and derives every constant the
+kernels need from (ε, t_c). Importing this package loads no compiled code; the law
+modules do (numba).
+"""
+
+from .registry import LAW_NAMES, law_id
+
+__all__ = ["LAW_NAMES", "law_id"]

@@ -1,0 +1,104 @@
+"""A contact model: a normal law, a tangential law, rotation and polydispersity.
+
+Everything is set by (ε, t_c) of two grains of diameter d0, as in the paper (SPEC §11),
+plus the law's own inputs. :meth:`ContactModel.constants` gives what the kernels need
+(per unit grain mass m0); :meth:`ContactModel.summary` what a user reads: every derived
+constant and the resulting head-on (t_c, ε) of a pair, of the bottom and of a side wall
+(for Hertz at v_ref/4, v_ref and 4 v_ref, since its contact time depends on the speed).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass
+
+from .registry import LAW_MODULES, LAW_NAMES, law_id
+
+DEFAULT_TANGENTIAL_STIFFNESS_RATIO = 2.0 / 7.0
+
+
+def law_module(name: str):
+    """The module of law ``name`` (it defines ``constants``, ``contacts``, ``derived`` and the compiled law)."""
+    law_id(name)
+    return importlib.import_module(f".{LAW_MODULES[name]}", __package__)
+
+
+@dataclass(frozen=True)
+class ContactModel:
+    """Contact law and options of a run.
+
+    law : one of ``linear`` (the paper), ``hertz``, ``walton_braun``.
+    restitution, contact_time : ε and t_c [cs] of a head-on d0 pair (Hertz: at ``reference_velocity``).
+    wall_factor : the lateral walls multiply every dashpot by this (paper: 20).
+    tangential_ratio : D_t / D_n of the viscous tangential dashpot.
+    reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c).
+    friction : Coulomb coefficient μ; None is the paper's purely viscous tangential law.
+    tangential_stiffness_ratio : K_t over the normal stiffness (Coulomb friction).
+    rotation : grains rotate (I = m d²/8).
+    diameter_spread : w of the diameters d0 (1 ± w) (0: equal grains).
+    clip_normal : clip attractive normal forces to zero.
+    """
+
+    law: str = "linear"
+    restitution: float = 0.9
+    contact_time: float = 0.01
+    wall_factor: float = 20.0
+    tangential_ratio: float = 1.0
+    reference_velocity: float = 1.0
+    friction: float | None = None
+    tangential_stiffness_ratio: float = DEFAULT_TANGENTIAL_STIFFNESS_RATIO
+    rotation: bool = False
+    diameter_spread: float = 0.0
+    clip_normal: bool = False
+
+    def __post_init__(self):
+        if self.law not in LAW_NAMES:
+            raise ValueError(f"law: unknown contact law {self.law!r} (known: {', '.join(LAW_NAMES)})")
+        if not 0.0 < self.restitution < 1.0:
+            raise ValueError("restitution must lie in (0, 1)")
+        if not self.contact_time > 0.0:
+            raise ValueError("contact_time must be > 0")
+        if self.friction is not None and not (math.isfinite(self.friction) and self.friction >= 0.0):
+            raise ValueError("friction: the Coulomb coefficient must be finite and >= 0")
+
+    @property
+    def law_id(self) -> int:
+        return law_id(self.law)
+
+    @property
+    def coulomb(self) -> bool:
+        return self.friction is not None
+
+    def constants(self) -> dict[str, float]:
+        """The law's kernel constants (``kn``, ``kn_wall``, ``k2_ratio``, ``cn``, ``cn_wall``, ``ct``, ``ct_wall``)."""
+        return law_module(self.law).constants(
+            self.restitution, self.contact_time, tangential_ratio=self.tangential_ratio, wall_factor=self.wall_factor,
+            reference_velocity=self.reference_velocity,
+        )
+
+    def summary(self, dt_fraction: float = 50.0) -> dict[str, float | str | None]:
+        """Derived constants and head-on (t_c, ε) of pairs, the bottom and the side walls."""
+        mod = law_module(self.law)
+        c = self.constants()
+        out: dict[str, float | str | None] = {"law": self.law}
+        at = mod.contacts(c, self.wall_factor, self.reference_velocity)
+        out["t_c"], out["eps"] = at["pair"]
+        out["t_c_wall"], out["eps_wall"] = at["bottom"]
+        out["t_c_side_wall"], out["eps_side_wall"] = at["side_wall"]
+        out.update(mod.derived(c, self.wall_factor))
+        out["wall_factor"] = self.wall_factor
+        if self.law == "hertz":
+            out["v_ref"] = self.reference_velocity
+            for tag, f in (("quarter", 0.25), ("ref", 1.0), ("four", 4.0)):
+                sp = mod.contacts(c, self.wall_factor, f * self.reference_velocity)
+                for where, (t, e) in sp.items():
+                    out[f"t_c_{where}_at_{tag}_v_ref"] = t
+                    out[f"eps_{where}_at_{tag}_v_ref"] = e
+        out["friction"] = self.friction
+        if self.coulomb:
+            out["tangential_stiffness_ratio"] = self.tangential_stiffness_ratio
+        out["rotation"] = self.rotation
+        out["diameter_spread"] = self.diameter_spread
+        out["dt_suggested"] = float(out["t_c"]) / dt_fraction
+        return out

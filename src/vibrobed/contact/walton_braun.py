@@ -1,0 +1,67 @@
+"""Walton–Braun hysteretic law (the paper's ref. [15]): plastic loading, elastic unloading.
+
+With δ_max the largest overlap the contact has reached (its per-contact history)::
+
+    loading  (δ ≥ δ_max):  F_n = K1 δ,                     δ_max ← δ
+    unloading (δ < δ_max): F_n = max(0, K2 (δ − δ0)),     δ0 = δ_max (1 − K1/K2)
+
+K2 = K1/ε², so a head-on impact rebounds with ε = sqrt(K1/K2) at any speed, and it lasts
+t_c = (π/2)(sqrt(m/K1) + sqrt(m/K2)) (half a loading and half an unloading
+oscillation). From (ε, t_c) of a d0 pair (m = m0/2): K1 = m (π (1 + ε) / (2 t_c))².
+No normal dashpot, so the lateral-wall factor (which multiplies dashpots) leaves the
+walls' normal law unchanged; walls use the same K1 and K2 with the grain's mass, so
+their contact lasts sqrt(2) t_c. The viscous tangential dashpot is D_t m with
+D_t = (D_t/D_n) · (−ln ε / t_c), the paper's D_t at the same (ε, t_c).
+Per-contact history: δ_max.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import njit
+
+NAME = "walton_braun"
+HISTORY = True
+
+
+def constants(restitution, contact_time, *, tangential_ratio, wall_factor, reference_velocity=None):
+    k1 = 0.5 * (math.pi * (1.0 + restitution) / (2.0 * contact_time)) ** 2
+    dt_rate = tangential_ratio * (-math.log(restitution) / contact_time)
+    return {"kn": k1, "kn_wall": k1, "k2_ratio": 1.0 / restitution**2, "cn": 0.0, "cn_wall": 0.0,
+            "ct": dt_rate, "ct_wall": dt_rate}
+
+
+def derived(c: dict, side_factor: float) -> dict:
+    return {"K1_over_m0": c["kn"], "K2_over_m0": c["kn"] * c["k2_ratio"], "D_t": c["ct"],
+            "D_t_side_wall": side_factor * c["ct"]}
+
+
+def _contact(k1, k2, m):
+    return 0.5 * math.pi * (math.sqrt(m / k1) + math.sqrt(m / k2)), math.sqrt(k1 / k2)
+
+
+def contacts(c: dict, side_factor: float, speed: float) -> dict:
+    k1, k2 = c["kn"], c["kn"] * c["k2_ratio"]
+    return {"pair": _contact(k1, k2, 0.5), "bottom": _contact(k1, k2, 1.0), "side_wall": _contact(k1, k2, 1.0)}
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def pair_coefficients(p, m_eff, r_ratio):
+    return p.kn, 0.0, p.ct * 2.0 * m_eff
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wall_coefficients(p, m, r_ratio):
+    return p.kn_wall, 0.0, p.ct_wall * m
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def normal(p, delta, vn, k, cn, ct, hist):
+    """Loading K1 δ beyond the largest overlap ``hist`` so far, else unloading K2 (δ − δ0) ≥ 0.
+    Returns (F_n, γ_t, tangential spring base K1, new largest overlap)."""
+    if delta >= hist:
+        return k * delta, ct, k, delta
+    k2 = k * p.k2_ratio
+    f = k2 * (delta - hist * (1.0 - k / k2))
+    return (f if f > 0.0 else 0.0), ct, k, hist
