@@ -20,10 +20,22 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .contact.registry import LAW_NAMES
 from .state import max_grains_in_box
 
 MAX_LAYERS = 10_000
 OPERATIONAL = ("checkpoint_every",)  # settings that never change a run's result
+# Settings added after vibrobed 0.2: left out of run and preparation keys while they
+# hold their default, so every earlier run keeps its key (and its directory).
+LATER_DEFAULTS = {
+    "contact_law": "linear", "reference_velocity": 1.0, "friction_coefficient": None,
+    "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
+}
+
+
+def keyed(settings: dict[str, Any]) -> dict[str, Any]:
+    """``settings`` without the later settings that hold their defaults (see LATER_DEFAULTS)."""
+    return {k: v for k, v in settings.items() if not (k in LATER_DEFAULTS and v == LATER_DEFAULTS[k])}
 
 
 class ConfigError(ValueError):
@@ -38,7 +50,8 @@ def _f(default, doc, unit=None, lo=None, hi=None, lo_open=False, hi_open=False, 
 
 
 # pint unit names of each dimension, and the unit the engine works in
-_UNITS = {"mm": "millimeter", "cs": "centisecond", "mm/cs^2": "millimeter / centisecond**2"}
+_UNITS = {"mm": "millimeter", "cs": "centisecond", "mm/cs": "millimeter / centisecond",
+          "mm/cs^2": "millimeter / centisecond**2"}
 
 
 @dataclass(frozen=True)
@@ -59,6 +72,16 @@ class RunConfig:
     tangential_ratio: float = _f(1.0, "D_t / D_n", lo=0.0)
     wall_factor: float = _f(20.0, "lateral-wall dissipation D̃/D", lo=0.0)
     clip_normal: bool = _f(False, "clip attractive normal forces to zero")
+    contact_law: str = _f("linear", "normal contact law (linear: the paper)", choices=LAW_NAMES)
+    reference_velocity: float = _f(1.0, "impact speed at which a Hertz contact has (restitution, contact_time)", "mm/cs",
+                                   lo=0.0, lo_open=True)
+    friction_coefficient: float | None = _f(None, "Coulomb friction coefficient μ with a tangential spring "
+                                                  "(unset: the paper's viscous tangential law)", lo=0.0)
+    tangential_stiffness_ratio: float = _f(2.0 / 7.0, "tangential spring K_t / normal stiffness (Coulomb friction)",
+                                           lo=0.0, lo_open=True)
+    rotation: bool = _f(False, "grains rotate (moment of inertia m d²/8)")
+    diameter_spread: float = _f(0.0, "polydispersity w: diameters uniform in d0 (1 ± w), masses ∝ d²", lo=0.0, hi=0.5,
+                                hi_open=True)
     # protocol
     periods: int = _f(180, "measured periods", lo=1)
     transient: int = _f(20, "periods discarded before measuring", lo=0)
@@ -111,7 +134,7 @@ class RunConfig:
 
         Settings that do not change the result (how often to checkpoint) are left out.
         """
-        return settings_hash({k: v for k, v in self.to_dict().items() if k not in OPERATIONAL})
+        return settings_hash(keyed({k: v for k, v in self.to_dict().items() if k not in OPERATIONAL}))
 
     def replace(self, **changes) -> RunConfig:
         return from_mapping({**self.to_dict(), **changes})
@@ -162,7 +185,10 @@ def _registry():
 def _check(f: dataclasses.Field, value: Any) -> Any:
     m = f.metadata
     name = f.name
-    kind = f.type if isinstance(f.type, type) else {"int": int, "float": float, "bool": bool, "str": str}[f.type]
+    if f.type == "float | None" and value is None:
+        return None
+    kind = f.type if isinstance(f.type, type) else {"int": int, "float": float, "bool": bool, "str": str,
+                                                     "float | None": float}[f.type]
     if kind is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{name}: expected true or false, got {value!r}")
@@ -234,6 +260,9 @@ def default_toml() -> str:
         m = f.metadata
         unit = f" [{m['unit']}]" if m["unit"] else ""
         lines.append(f"# {m['doc']}{unit}; {_range_text(m)}")
+        if f.default is None:
+            lines.append(f"# {name} = 0.5   (unset by default)")
+            continue
         lines.append(tomli_w.dumps({name: f.default}).strip())
     return "\n".join(lines) + "\n"
 
@@ -242,7 +271,7 @@ def to_toml(config: RunConfig) -> str:
     """The config as TOML (stored beside every result; ``--config`` reads it back)."""
     import tomli_w
 
-    return tomli_w.dumps(config.to_dict())
+    return tomli_w.dumps({k: v for k, v in config.to_dict().items() if v is not None})  # TOML has no null: unset is absent
 
 
 def warnings_for(config: RunConfig) -> list[str]:

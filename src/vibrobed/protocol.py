@@ -29,7 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import RunConfig, settings_hash, to_toml
+from .config import RunConfig, keyed, settings_hash, to_toml
+from .contact.model import ContactModel
 from .container import Container
 from .observables import FluxField, detachment_ratio
 from .params import ContactParameters
@@ -52,21 +53,45 @@ def steps_per_period(config: RunConfig) -> int:
 
 
 def contact_parameters(config: RunConfig) -> ContactParameters:
+    """The paper's linear constants of ``config`` (whatever its law: the reference (K, D_n) at its (ε, t_c))."""
     return ContactParameters.from_restitution(
         config.restitution, config.contact_time, config.wall_factor, config.tangential_ratio
     )
 
 
+def contact_model(config: RunConfig) -> ContactModel:
+    """The contact law and options of ``config``."""
+    return ContactModel(
+        law=config.contact_law, restitution=config.restitution, contact_time=config.contact_time,
+        wall_factor=config.wall_factor, tangential_ratio=config.tangential_ratio,
+        reference_velocity=config.reference_velocity, friction=config.friction_coefficient,
+        tangential_stiffness_ratio=config.tangential_stiffness_ratio, rotation=config.rotation,
+        diameter_spread=config.diameter_spread, clip_normal=config.clip_normal,
+    )
+
+
+def grain_diameters(config: RunConfig) -> np.ndarray | None:
+    """Seeded diameters d0 (1 ± w) of a polydisperse bed (None for equal grains).
+
+    Drawn from their own stream of the seed, so the placement of a bed does not depend on w."""
+    w = config.diameter_spread
+    if w == 0.0:
+        return None
+    rng = np.random.default_rng([config.seed, 1])
+    return config.diameter * rng.uniform(1.0 - w, 1.0 + w, config.n_grains)
+
+
 PREPARATION_FIELDS = (
     "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
     "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
-    "amplitude", "compaction_taps", "compaction_alpha",
+    "amplitude", "compaction_taps", "compaction_alpha", "contact_law", "reference_velocity", "friction_coefficient",
+    "tangential_stiffness_ratio", "rotation", "diameter_spread",
 )
 
 
 def preparation_key(config: RunConfig) -> str:
     """Hash of the settings that determine the settled bed (not the vibration or the measurement)."""
-    return settings_hash({k: getattr(config, k) for k in PREPARATION_FIELDS})
+    return settings_hash(keyed({k: getattr(config, k) for k in PREPARATION_FIELDS}))
 
 
 class Runner:
@@ -76,7 +101,8 @@ class Runner:
         self.config = config
         self.progress = progress
         c = config
-        self.contact = contact_parameters(c)
+        self.contact = contact_model(c)
+        self.diameters = grain_diameters(c)
         self.width = c.box_width
         self.d0 = c.diameter
         self.shaken = Container.from_alpha(self.width, c.amplitude, c.alpha, c.gravity)
@@ -89,7 +115,8 @@ class Runner:
         self.block_flux = [FluxField(self.width, c.cell_size * self.d0) for _ in range(self.n_blocks)]
         self.period = 0  # periods completed since shaking began
         self.series: dict[str, list] = {k: [] for k in ("t", "h_cm", "kinetic_energy", "contacts", "z0")}
-        self.frames: dict[str, list] = {k: [] for k in ("t", "positions", "velocities", "z0")}
+        self.frames: dict[str, list] = {k: [] for k in ("t", "positions", "velocities", "z0")
+                                        + (("angular_velocities",) if c.rotation else ())}
         self.block_sums: list[np.ndarray] = []
         self.map_start: np.ndarray | None = None
         self.map_end: np.ndarray | None = None
@@ -104,17 +131,16 @@ class Runner:
         """Place and settle the bed; with ``prepared_dir``, reuse (or store) the settled
         state of an identical preparation (it does not depend on the vibration)."""
         c = self.config
-        pos = place_grains(c.n_grains, self.width, self.d0, c.seed)
-        sim = Simulation(
-            pos, contact=self.contact, container=Container(self.width), dt=c.contact_time / c.dt_fraction,
-            diameter=self.d0, gravity=c.gravity, integrator=c.integrator, clip_normal=c.clip_normal,
-            skin=c.skin * self.d0,
-        )
+        pos = place_grains(c.n_grains, self.width, self.d0 * (1.0 + c.diameter_spread), c.seed)
+        sim = self._simulation(pos, Container(self.width), c.contact_time / c.dt_fraction)
         t0 = time.perf_counter()
         cache = Path(prepared_dir) / f"{preparation_key(c)}.npz" if prepared_dir is not None else None
         if cache is not None and cache.exists():
             with np.load(cache, allow_pickle=False) as z:
-                sim.set_state({"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)})
+                state = {"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)}
+                if "pair_hist" in z.files:  # the contacts' history (friction springs) of the settled bed
+                    state.update({k: z[k] for k in ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")})
+                sim.set_state(state)
                 self.settled, self.settle_time = bool(z["settled"]), float(z["settle_time"])
         else:
             cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
@@ -128,8 +154,11 @@ class Runner:
                 self.settle_time += t_tap + t_again
             if cache is not None:
                 st = sim.get_state()
-                atomic_savez(cache, {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
-                                     "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)})
+                arrays = {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
+                          "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)}
+                if sim.has_history:  # carried into the shaking phase by grain pair, as without the cache
+                    arrays.update({k: st[k] for k in ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")})
+                atomic_savez(cache, arrays)
         self.settle_seconds = time.perf_counter() - t0
         self.h_cm0 = sim.mean_height()
         self.rest_positions = sim.positions
@@ -137,6 +166,13 @@ class Runner:
         sim.set_container(self.shaken, step=0)
         sim.reset_averages()
         self.sim = sim
+
+    def _simulation(self, positions, container: Container, dt: float) -> Simulation:
+        c = self.config
+        return Simulation(
+            positions, contact=self.contact, container=container, dt=dt, diameter=self.d0, gravity=c.gravity,
+            diameters=self.diameters, integrator=c.integrator, skin=c.skin * self.d0,
+        )
 
     # -- shaking --------------------------------------------------------------------
     def advance_period(self) -> None:
@@ -161,6 +197,8 @@ class Runner:
                 self.frames["positions"].append(sim.positions)
                 self.frames["velocities"].append(sim.velocities)
                 self.frames["z0"].append(self.shaken.z0(sim.time))
+                if "angular_velocities" in self.frames:
+                    self.frames["angular_velocities"].append(sim.angular_velocities)
             if p_meas >= 0 and (k + 1) % self.flux_every == 0:
                 new = self._flux_positions()
                 self.flux.update(self.prev_flux_pos, new)
@@ -192,7 +230,7 @@ class Runner:
         arrays = {
             "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
             "pairs": s["pairs"], "pair_ref": s["pair_ref"], "walls": s["walls"], "wall_counts": s["wall_counts"],
-            "list_stale": np.int64(s["list_stale"]),
+            "list_stale": np.int64(s["list_stale"]), "pair_hist": s["pair_hist"], "wall_hist": s["wall_hist"],
             "period": np.int64(self.period), "h_cm0": np.float64(self.h_cm0),
             "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time),
             "rest_positions": self.rest_positions,
@@ -221,16 +259,13 @@ class Runner:
             d = {k: z[k] for k in z.files}
         if str(d["config"]) != self.config.to_json():
             raise ValueError(f"{path} belongs to another config")
-        c = self.config
-        sim = Simulation(
-            d["rest_positions"], contact=self.contact, container=self.shaken, dt=float(d["dt"]),
-            diameter=self.d0, gravity=c.gravity, integrator=c.integrator, clip_normal=c.clip_normal,
-            skin=c.skin * self.d0,
-        )
+        sim = self._simulation(d["rest_positions"], self.shaken, float(d["dt"]))
         state = {"g": d["g"], "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}
         if "pairs" in d:  # checkpoints of vibrobed < 0.2 have no pair list: it is rebuilt
             state.update(pairs=d["pairs"], pair_ref=d["pair_ref"], walls=d["walls"],
                          wall_counts=d["wall_counts"], list_stale=int(d["list_stale"]))
+        if "pair_hist" in d:
+            state.update(pair_hist=d["pair_hist"], wall_hist=d["wall_hist"])
         sim.set_state(state)
         self.sim = sim
         self.period = int(d["period"])

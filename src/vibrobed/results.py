@@ -22,6 +22,10 @@ import numpy as np
 RESULT_FILE = "result.nc"
 SUMMARY_FILE = "summary.json"
 
+# the contact model's figures copied to the top level of the summary (None where a law has no such constant;
+# every derived constant of the law is in the summary's "contact" record)
+CONTACT_KEYS = ("t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor", "t_c_wall", "eps_wall", "t_c_side_wall",
+                "eps_side_wall")
 # keys of the summary, in print order (JSON output of ``vibrobed run``)
 SUMMARY_KEYS = (
     "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
@@ -29,7 +33,8 @@ SUMMARY_KEYS = (
     "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
     "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
     "steps_per_s", "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
-    "integrator", "flux_frame", "flux_samples_per_period", "wall_time_s", "version",
+    "integrator", "flux_frame", "flux_samples_per_period", "contact_law", "friction", "rotation", "diameter_spread",
+    "contact", "wall_time_s", "version",
 )
 
 
@@ -78,6 +83,8 @@ def atomic_to_netcdf(ds, path: Path) -> None:
 
 
 def _jsonable(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
     if isinstance(v, np.generic):
         v = v.item()
     if isinstance(v, float) and not math.isfinite(v):
@@ -108,17 +115,14 @@ class Result:
     def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
         import xarray as xr
 
-        t_c, eps = contact.pair_contact()
-        t_w, e_w = contact.bottom_contact()
-        t_s, e_s = contact.side_wall_contact()
+        model = contact.summary(config.dt_fraction)
         sim = runner.sim
         summary = dict(scalars)
+        summary.update({k: model.get(k) for k in CONTACT_KEYS})
         summary.update(
             alpha=config.alpha, omega=config.omega, period=runner.shaken.period, amplitude=config.amplitude,
-            t_c=t_c, eps=eps, K_over_m0=contact.spring_per_mass, D_n=contact.normal_dissipation,
-            D_t=contact.tangential_dissipation, wall_factor=contact.wall_dissipation_factor,
-            t_c_wall=t_w, eps_wall=e_w, t_c_side_wall=t_s, eps_side_wall=e_s,
-            dt=sim.dt, steps_per_period=runner.nper, steps=runner.shake_steps,
+            contact_law=config.contact_law, friction=config.friction_coefficient, rotation=config.rotation,
+            diameter_spread=config.diameter_spread, contact=model, dt=sim.dt, steps_per_period=runner.nper, steps=runner.shake_steps,
             steps_per_s=runner.shake_steps / runner.shake_seconds if runner.shake_seconds > 0 else math.nan,
             settle_wall_s=runner.settle_seconds, periods=config.periods, transient=config.transient,
             seed=config.seed, n_grains=config.n_grains, width_mm=config.box_width, integrator=config.integrator,
@@ -133,6 +137,7 @@ class Result:
         data = {
             "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
             "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
+            "grain_diameter": (("grain",), 2.0 * sim.radii, {"units": "mm", "long_name": "grain diameter"}),
             "rest_position": (("grain", "component"), runner.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
             "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
             "series_kinetic_energy": (("sample",), np.array(ser["kinetic_energy"]), {"units": "m0 mm2/cs2", "long_name": "kinetic energy, container frame"}),
@@ -154,6 +159,9 @@ class Result:
             data["traj_position"] = (("frame", "grain", "component"), np.array(fr["positions"]), {"units": "mm", "long_name": "container frame"})
             data["traj_velocity"] = (("frame", "grain", "component"), np.array(fr["velocities"]), {"units": "mm/cs"})
             data["traj_z0"] = (("frame",), np.array(fr["z0"]), {"units": "mm"})
+            if "angular_velocities" in fr:
+                data["traj_angular_velocity"] = (("frame", "grain"), np.array(fr["angular_velocities"]),
+                                                 {"units": "rad/cs", "long_name": "counter-clockwise in the x-z plane"})
             coords["frame_time"] = (("frame",), np.array(fr["t"]), {"units": "cs"})
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(

@@ -118,6 +118,7 @@ class Simulation:
         self.container = container
         self._set_model(contact, clip_normal)
         self.poly = diameters is not None
+        self.has_history = self.model.coulomb or self.model.law == "walton_braun"
         self._set_grains(diameters)
         self._kernels = engine.make_kernels(self.model.law_id, self.model.coulomb, self.rotation, self.poly)
         self._kernel = getattr(self._kernels, integrator)

@@ -59,7 +59,13 @@ class _Frames:
         self.summary = json.loads(ds.attrs.get("summary", "{}"))
         self.frame = frame
         self.d0 = float(cfg.get("diameter", 2.0))
-        self.radius = 0.5 * self.d0
+        n = ds["traj_position"].shape[1]
+        # per-grain radii (a polydisperse bed is drawn to scale); results before 0.3 hold only d0
+        self.radii = 0.5 * (np.asarray(ds["grain_diameter"].values, dtype=float) if "grain_diameter" in ds
+                            else np.full(n, self.d0))
+        self.radius = float(self.radii.max())
+        self.omega = (np.asarray(ds["traj_angular_velocity"].values, dtype=float) if "traj_angular_velocity" in ds
+                      else None)
         self.width = float(self.summary.get("width_mm") or cfg.get("width", 13.0) * self.d0)
         self.time = np.asarray(ds["frame_time"].values, dtype=float)
         self.z0 = np.asarray(ds["traj_z0"].values, dtype=float)
@@ -115,7 +121,8 @@ def export_extxyz(dataset, path, frame: str = "lab") -> Path:
 
     Each block has ``Lattice`` (the box: width × height × d0) and ``Origin`` (its corner;
     in the lab frame it moves with z0), ``Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1``,
-    ``Time`` [cs], ``z0`` [mm] and ``pbc="F F F"``. Lengths in mm, velocities in mm/cs.
+    ``Time`` [cs], ``z0`` [mm] and ``pbc="F F F"``. Lengths in mm, velocities in mm/cs; with
+    rotation also ``omega:R:3`` (0, 0, ω) [rad/cs], the disks turning in the x–y plane.
     """
     from ase import Atoms
     from ase.io import write
@@ -127,7 +134,9 @@ def export_extxyz(dataset, path, frame: str = "lab") -> Path:
         lo, hi = fr.box(i)
         atoms = Atoms([SPECIES] * fr.n_grains, positions=p, cell=np.diag(hi - lo), pbc=False)
         atoms.new_array("velo", v)
-        atoms.new_array("radius", np.full(fr.n_grains, fr.radius))
+        atoms.new_array("radius", fr.radii.copy())
+        if fr.omega is not None:
+            atoms.new_array("omega", np.c_[np.zeros(fr.n_grains), np.zeros(fr.n_grains), fr.omega[i]])
         atoms.info["Origin"] = lo
         atoms.info["Time"] = float(fr.time[i])
         atoms.info["z0"] = float(fr.z0[i])
@@ -135,7 +144,8 @@ def export_extxyz(dataset, path, frame: str = "lab") -> Path:
         images.append(atoms)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write(path, images, format="extxyz", columns=["symbols", "positions", "velo", "radius"], write_results=False)
+    columns = ["symbols", "positions", "velo", "radius"] + (["omega"] if fr.omega is not None else [])
+    write(path, images, format="extxyz", columns=columns, write_results=False)
     return path
 
 
@@ -161,8 +171,8 @@ def export_lammps_dump(dataset, path, frame: str = "lab") -> Path:
             "ITEM: ATOMS id type x y z vx vy vz radius",
         ]
         lines += [
-            f"{k} 1 {x:.10g} {y:.10g} {z:.10g} {vx:.10g} {vy:.10g} {vz:.10g} {fr.radius:.10g}"
-            for k, (x, y, z), (vx, vy, vz) in zip(ids, p, v)
+            f"{k} 1 {x:.10g} {y:.10g} {z:.10g} {vx:.10g} {vy:.10g} {vz:.10g} {r:.10g}"
+            for k, (x, y, z), (vx, vy, vz), r in zip(ids, p, v, fr.radii)
         ]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -218,7 +228,7 @@ class _Scene:
         z_first = fr.positions[0, :, 1] - fr.base[0]
         colours = _layer_colours(z_first, d0)
         self.disks = EllipseCollection(
-            np.full(fr.n_grains, d0), np.full(fr.n_grains, d0), np.zeros(fr.n_grains), units="xy",
+            2.0 * fr.radii, 2.0 * fr.radii, np.zeros(fr.n_grains), units="xy",
             offsets=fr.positions[0], offset_transform=ax.transData, facecolors=colours,
             edgecolors="k", linewidths=0.4, zorder=2,
         )
