@@ -12,8 +12,9 @@ import math
 import sys
 from pathlib import Path
 
-EXIT_USAGE = 2
-EXIT_BLOWUP = 3
+from .cli_errors import EXIT_BLOWUP, EXIT_USAGE, UsageError
+
+__all__ = ["EXIT_BLOWUP", "EXIT_USAGE", "UsageError", "main"]
 
 # CLI flag -> config field
 RUN_FLAGS = {
@@ -31,12 +32,12 @@ RUN_FLAGS = {
     "dt_fraction": ("--dt-fraction", "dt = t_c / this"),
     "trajectory_every": ("--trajectory-every", "store a frame every this many series samples"),
     "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (default 0: about once a minute)"),
+    "contact_law": ("--law", "contact law: linear (the paper), hertz, walton_braun"),
+    "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
+    "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
+    "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
 }
-FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()}
-
-
-class UsageError(Exception):
-    """Bad input: reported on one line, exit code 2."""
+FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {"rotation": "--rotation"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -96,6 +97,8 @@ def _build_config(args):
         v = getattr(args, field, None)
         if v is not None:
             data[field] = v
+    if getattr(args, "rotation", False):
+        data["rotation"] = True
     if getattr(args, "trajectory", False) and not data.get("trajectory_every"):
         data["trajectory_every"] = 1
     return from_mapping(data) if data else RunConfig()
@@ -191,14 +194,17 @@ def cmd_show(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from .config import RunConfig
+    from .cli_collide import model_from
+
+    cfg, model = model_from(args)
+    if isinstance(args.dt_fraction, str) or not args.dt_fraction > 0:
+        raise UsageError(f"--dt-fraction: expected a number > 0, got {args.dt_fraction!r}")
+    if cfg.contact_law != "linear" or cfg.friction_coefficient is not None or cfg.rotation:
+        return _print_model(model.summary(args.dt_fraction), args.json)
     from .params import ContactParameters
 
-    cfg = RunConfig(
-        restitution=args.eps, contact_time=args.tc, wall_factor=args.wall_factor, dt_fraction=args.dt_fraction,
-    )
     p = ContactParameters.from_restitution(cfg.restitution, cfg.contact_time, cfg.wall_factor, cfg.tangential_ratio)
-    s = p.summary(cfg.dt_fraction)
+    s = p.summary(args.dt_fraction)
     s["dt"] = s.pop("dt_suggested")
     if args.json:
         print(json.dumps(s))
@@ -209,6 +215,21 @@ def cmd_params(args) -> int:
     print(f"side walls:  D~_n = {s['D_n_side_wall']:.6g}, D~_t = {s['D_t_side_wall']:.6g} cs^-1 "
           f"(factor {s['wall_factor']:g}); t_c = {s['t_c_side_wall']:.6g} cs, eps = {s['eps_side_wall']:.6g}")
     print(f"suggested dt = t_c/{cfg.dt_fraction:g} = {s['dt']:.6g} cs")
+    return 0
+
+
+def _print_model(s: dict, as_json: bool) -> int:
+    """Every derived constant of a contact model, then the head-on (t_c, eps) of each partner."""
+    s = dict(s)
+    s["dt"] = s.pop("dt_suggested")
+    if as_json:
+        print(json.dumps(s))
+        return 0
+    print(f"law {s['law']}: pair t_c = {s['t_c']:.6g} cs, eps = {s['eps']:.6g}; bottom t_c = {s['t_c_wall']:.6g} cs, "
+          f"eps = {s['eps_wall']:.6g}; side walls t_c = {s['t_c_side_wall']:.6g} cs, eps = {s['eps_side_wall']:.6g}")
+    for k, v in s.items():
+        if k not in ("law", "t_c", "eps", "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall"):
+            print(f"  {k} = {v:.6g}" if isinstance(v, float) else f"  {k} = {v}")
     return 0
 
 
@@ -243,6 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--config", help="TOML config file (flags override it)")
     r.add_argument("--out", help="write DIR/result.nc and DIR/summary.json")
     r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
+    r.add_argument("--rotation", action="store_true", help="grains rotate (moment of inertia m d^2/8)")
     r.add_argument("--trajectory", action="store_true",
                    help="store trajectory frames in result.nc (every series sample unless --trajectory-every)")
     r.add_argument("--json", action="store_true", help="print the summary as one JSON line at the end")
@@ -259,6 +281,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tc", type=_number_or_text, default=0.01)
     p.add_argument("--wall-factor", type=_number_or_text, default=20.0)
     p.add_argument("--dt-fraction", type=_number_or_text, default=50.0)
+    from .cli_collide import add_law_arguments
+
+    add_law_arguments(p, _number_or_text)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_params)
 
@@ -267,8 +292,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--force", action="store_true")
     c.set_defaults(func=cmd_config)
 
-    from . import cli_animate, cli_sweep
+    from . import cli_animate, cli_collide, cli_sweep
 
+    cli_collide.add_parsers(sub, _number_or_text)
     cli_sweep.add_parsers(sub)
     cli_animate.add_parsers(sub)
 

@@ -10,7 +10,7 @@ SUFFIX_FORMATS = {".extxyz": "extxyz", ".xyz": "extxyz", ".lammpstrj": "lammps",
 
 
 def _usage_error(message: str):
-    from .cli import UsageError
+    from .cli_errors import UsageError
 
     return UsageError(message)
 

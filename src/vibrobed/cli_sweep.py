@@ -17,7 +17,7 @@ from pathlib import Path
 
 
 def _workers(text: str) -> int:
-    from .cli import UsageError
+    from .cli_errors import UsageError
 
     try:
         n = int(text)
@@ -36,7 +36,7 @@ def _add_executor_args(p) -> None:
 
 def spec_for(what: str, quick: bool = False):
     """The sweep spec named by WHAT: an experiment name or a TOML grid file."""
-    from .cli import UsageError
+    from .cli_errors import UsageError
     from .experiments import NAMES, experiment
     from .sweep import read_grid_file
 
@@ -84,7 +84,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from .cli import UsageError
+    from .cli_errors import UsageError
     from .plots import plot_sweep
     from .sweep import SWEEP_FILE
 

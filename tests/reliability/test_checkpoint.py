@@ -70,3 +70,33 @@ def test_resume_of_a_finished_run_changes_nothing(reference, tmp_path):
     assert r.returncode == 0 and "nothing to do" in r.stdout
     assert json.loads(r.stdout.strip().splitlines()[-1])["J"] == reference["J"]
     assert (out / "result.nc").stat().st_mtime_ns == before
+
+
+MODEL_ARGS = ["--law", "hertz", "--friction", "0.5", "--rotation", "--polydispersity", "0.05"]
+
+
+def test_sigkill_then_resume_is_bit_identical_with_friction_rotation_polydispersity(tmp_path):
+    # the friction springs live with the contacts: they must be in the checkpoint
+    ref = tmp_path / "ref"
+    r = subprocess.run([*CLI, *ARGS, *MODEL_ARGS, "--out", str(ref)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "run"
+    p = subprocess.Popen([*CLI, *ARGS, *MODEL_ARGS, "--out", str(out)], stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    t_end = time.time() + 120
+    while time.time() < t_end and p.poll() is None and _checkpoint_period(out) < 17:
+        time.sleep(0.005)
+    os.kill(p.pid, signal.SIGKILL) if p.poll() is None else None
+    p.wait()
+    assert p.returncode == -signal.SIGKILL, "the run finished before it could be killed"
+    with np.load(out / "checkpoint.npz") as z:
+        assert np.count_nonzero(z["pair_hist"][0]) > 0  # springs were saved
+    r = subprocess.run([*CLI[:-1], "run", "--resume", str(out), "--quiet", "--json"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    a, b = Result.load(ref), Result.load(out)
+    for k in ("J", "sigma", "h_cm", "h_cm0", "v0", "steps"):
+        assert a[k] == b[k], k
+    assert np.array_equal(a.dataset["flux"].values, b.dataset["flux"].values)
+    assert a["contact_law"] == "hertz" and a["friction"] == 0.5 and a["rotation"] is True
+    d = a.dataset["grain_diameter"].values
+    assert d.min() >= 2.0 * 0.95 and d.max() <= 2.0 * 1.05 and d.std() > 0.01

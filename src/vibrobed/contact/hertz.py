@@ -59,6 +59,8 @@ def damping_for(restitution: float) -> float:
     """The Tsuji constant c that gives ``restitution`` (Brent's method to 1e-13)."""
     from scipy.optimize import brentq
 
+    if restitution >= 1.0:
+        return 0.0
     hi = 0.1
     while scaled_impact(hi)[1] > restitution:
         hi *= 2.0

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from .._jit import njit
-from ..params import ContactParameters, oscillator_contact
+from ..params import oscillator_contact
 
 NAME = "linear"
 HISTORY = False
@@ -27,10 +27,10 @@ HISTORY = False
 
 def constants(restitution, contact_time, *, tangential_ratio, wall_factor, reference_velocity=None):
     """Kernel constants (per unit grain mass m0) from (ε, t_c) of a d0 pair."""
-    p = ContactParameters.from_restitution(restitution, contact_time, wall_factor, tangential_ratio)
-    k = p.spring_per_mass
-    return {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": p.normal_dissipation, "cn_wall": p.normal_dissipation,
-            "ct": p.tangential_dissipation, "ct_wall": p.tangential_dissipation}
+    mu = -math.log(restitution) / contact_time  # Eqs. 5–6 inverted (ContactParameters.from_restitution)
+    k = 0.5 * ((math.pi / contact_time) ** 2 + mu * mu)
+    return {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": mu, "cn_wall": mu, "ct": tangential_ratio * mu,
+            "ct_wall": tangential_ratio * mu}
 
 
 def derived(c: dict, side_factor: float) -> dict:
@@ -74,5 +74,3 @@ def normal(p, delta, vn, k, cn, ct, hist):
     """The law for the generic passes: (F_n, γ_t, tangential spring base K, history unchanged)."""
     return normal_force(k, cn, delta, vn, p.floor), ct, k, hist
 
-
-_ = math  # the module keeps math for laws copied from it

@@ -55,8 +55,8 @@ class ContactModel:
     def __post_init__(self):
         if self.law not in LAW_NAMES:
             raise ValueError(f"law: unknown contact law {self.law!r} (known: {', '.join(LAW_NAMES)})")
-        if not 0.0 < self.restitution < 1.0:
-            raise ValueError("restitution must lie in (0, 1)")
+        if not 0.0 < self.restitution <= 1.0:  # 1: no dissipation (energy tests); runs take (0, 1)
+            raise ValueError("restitution must lie in (0, 1]")
         if not self.contact_time > 0.0:
             raise ValueError("contact_time must be > 0")
         if self.friction is not None and not (math.isfinite(self.friction) and self.friction >= 0.0):

@@ -1,0 +1,80 @@
+"""The contacts' history (friction spring ξ, largest overlap) belongs to the contact: it follows
+its grain pair through list rebuilds and checkpoints, bit for bit."""
+
+import numpy as np
+
+from vibrobed import Container, Simulation
+from vibrobed.contact.model import ContactModel
+from vibrobed.engine import new_lists
+from vibrobed.engine.generic import carry_history, save_history
+from vibrobed.state import place_grains, settle
+
+WIDTH = 26.0
+
+
+def test_history_follows_the_pair_whatever_the_new_order():
+    rng = np.random.default_rng(3)
+    n, m = 50, 120
+    pairs = set()
+    while len(pairs) < m:
+        i, j = rng.choice(n, 2, replace=False)
+        pairs.add((int(min(i, j)), int(max(i, j))))
+    pairs = sorted(pairs)
+    old = new_lists(n, 400, 64)
+    for q, (i, j) in enumerate(pairs):
+        old.pi[q], old.pj[q] = (i, j) if q % 2 else (j, i)
+        old.hist[0, q] = rng.normal() if q % 3 else 0.0  # some pairs without history
+        old.hist[1, q] = abs(rng.normal()) if q % 3 else 0.0
+    old.n_pairs[0] = m
+    xi = {tuple(sorted((int(old.pi[q]), int(old.pj[q])))): (old.hist[0, q] * (1 if old.pi[q] < old.pj[q] else -1),
+                                                           old.hist[1, q]) for q in range(m)}
+    k = save_history(old, n)
+    # the rebuilt list: shuffled, orientations flipped at random, a few new pairs
+    perm = rng.permutation(m)
+    new_pairs = [pairs[p] for p in perm] + [(0, n - 1)]
+    for q, (i, j) in enumerate(new_pairs):
+        flip = rng.uniform() < 0.5
+        old.pi[q], old.pj[q] = (j, i) if flip else (i, j)
+    old.n_pairs[0] = len(new_pairs)
+    carry_history(old, n, k)
+    for q in range(len(new_pairs)):
+        i, j = int(old.pi[q]), int(old.pj[q])
+        want = xi.get((min(i, j), max(i, j)), (0.0, 0.0))
+        # ξ is along the tangent of the entry's own orientation (i → j): flips sign with it
+        assert old.hist[0, q] == (want[0] if i < j else -want[0])
+        assert old.hist[1, q] == want[1]
+
+
+def _frictional_bed(integrator="gear5"):
+    m = ContactModel(contact_time=0.01, friction=0.5, rotation=True, law="hertz")
+    sim = Simulation(place_grains(60, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=2e-4,
+                     integrator=integrator)
+    settle(sim, max_time=30)  # a resting bed: its contacts hold static friction in their springs
+    return m, sim
+
+
+def test_history_survives_rebuilds_and_state_bit_identically():
+    m, sim = _frictional_bed()
+    st = sim.get_state()
+    assert np.count_nonzero(st["pair_hist"][0]) > 10  # sticking and sliding contacts hold a spring
+    # a forced rebuild keeps every contact's spring (looked up by grain pair)
+    before = {tuple(sorted(p)): (h if p[0] < p[1] else -h) for p, h in zip(st["pairs"].T.tolist(), st["pair_hist"][0])}
+    sim._invalidate_list()
+    sim.advance(1)
+    st1 = sim.get_state()
+    moved = 0
+    for p, h in zip(st1["pairs"].T.tolist(), st1["pair_hist"][0]):
+        key = tuple(sorted(p))
+        if h != 0.0:
+            assert key in before and before[key] != 0.0  # no spring appears from nowhere in one step
+            moved += 1
+    assert moved > 10
+    # get_state/set_state: a twin continues bit-identically, through the shaking and its rebuilds
+    sim.set_container(Container.from_alpha(WIDTH, 1.1, 2.0, 1.0))
+    sim.advance(500)
+    twin = Simulation(sim.positions, contact=m, container=sim.container, dt=sim.dt)
+    twin.set_state(sim.get_state())
+    sim.advance(2000)
+    twin.advance(2000)
+    np.testing.assert_array_equal(sim.g, twin.g)
+    np.testing.assert_array_equal(sim.get_state()["pair_hist"], twin.get_state()["pair_hist"])
