@@ -23,7 +23,22 @@ from typing import Any
 from .state import max_grains_in_box
 
 MAX_LAYERS = 10_000
-OPERATIONAL = ("checkpoint_every",)  # settings that never change a run's result
+MAX_GRAINS = 10_000_000  # 600 bytes of state per grain: 6 GB; about 0.14 s per step
+MAX_WIDTH = 100_000.0  # [d0]; the neighbour cells and the flux field are as wide as the box
+MAX_FLUX_CELLS = 100_000  # flux cells across the box (width / cell_size)
+OPERATIONAL = ("checkpoint_every", "max_steps")  # settings that never change a run's result
+
+# The step budget (see step_budget)
+MIN_STEPS_PER_PERIOD = 20  # a vibration period spans at least this many steps of t_c/dt_fraction
+DEFAULT_MAX_STEPS = 10**10  # a run of more steps is refused (max_steps, --max-steps)
+MAX_STEPS_LIMIT = 10**18  # the engine counts steps in 64-bit integers
+WARN_STEPS = 10**9  # a run of more steps warns ...
+WARN_SECONDS = 86_400.0  # ... and so does one estimated to take more than a day
+# Rough wall time of one step: SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP × N, fitted to the
+# Gear-5 benchmark of README "Performance" on this project's machine (2.2 µs at N = 100,
+# 13.5 µs at N = 10³, 135 µs at N = 10⁴); Verlet is about 30 % faster.
+SECONDS_PER_STEP = 1.0e-6
+SECONDS_PER_GRAIN_STEP = 1.35e-8
 
 
 class ConfigError(ValueError):
@@ -46,10 +61,10 @@ class RunConfig:
     """The configuration of one run (defaults: the paper's system at α = 2, t_c = 0.01 cs)."""
 
     # grains
-    n_grains: int = _f(100, "number of grains N", lo=1)
+    n_grains: int = _f(100, "number of grains N", lo=1, hi=MAX_GRAINS)
     diameter: float = _f(2.0, "grain diameter d0", "mm", lo=0.0, lo_open=True)
     # container
-    width: float = _f(13.0, "box width L in units of d0", lo=1.0)
+    width: float = _f(13.0, "box width L in units of d0", lo=1.0, hi=MAX_WIDTH)
     amplitude: float = _f(1.1, "vibration amplitude A0", "mm", lo=0.0, lo_open=True)
     alpha: float = _f(2.0, "dimensionless acceleration α = A0 ω²/g", lo=0.0, lo_open=True)
     gravity: float = _f(1.0, "gravitational acceleration g", "mm/cs^2", lo=0.0, lo_open=True)
@@ -79,6 +94,8 @@ class RunConfig:
     displacement_periods: int = _f(10, "periods of the displacement map (Fig. 2)", lo=1)
     trajectory_every: int = _f(0, "store a trajectory frame every this many series samples (0 = none)", lo=0)
     checkpoint_every: int = _f(0, "checkpoint every this many periods (0 = about once a minute of wall time)", lo=0)
+    max_steps: int = _f(DEFAULT_MAX_STEPS, "refuse a run that needs more steps than this (preparation, upper bound, and shaking)",
+                        lo=1, hi=MAX_STEPS_LIMIT)
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
@@ -88,6 +105,21 @@ class RunConfig:
                 f"n_grains: {self.n_grains} grains do not fit in the box: at most {MAX_LAYERS} layers of "
                 f"{max_grains_in_box(self.box_width, self.diameter)} (width {self.width} d0)"
             )
+        if self.width / self.cell_size > MAX_FLUX_CELLS:
+            raise ConfigError(
+                f"cell_size: {self.cell_size:g} d0 cuts the box (width {self.width:g} d0) into {self.width / self.cell_size:.3g} "
+                f"flux cells across; at most {MAX_FLUX_CELLS}"
+            )
+        _check_periods(self)
+        b = _budget(self)
+        if b["log_total"] > math.log(self.max_steps):
+            raise ConfigError(
+                f"max_steps: the run needs up to {_budget_parts(self, b)}, "
+                f"about {_duration(b['log_seconds'])} (rough estimate at N = {self.n_grains}), more than "
+                f"max_steps = {self.max_steps:.3g}; to allow it, raise max_steps (vibrobed run --max-steps, or max_steps in a "
+                f"config file or a sweep's [base])"
+            )
+        _check_numbers(self)
 
     # -- derived ------------------------------------------------------------------
     @property
@@ -99,6 +131,11 @@ class RunConfig:
     def omega(self) -> float:
         """Angular frequency ω = sqrt(α g / A0) [cs⁻¹]."""
         return math.sqrt(self.alpha * self.gravity / self.amplitude)
+
+    @property
+    def dt(self) -> float:
+        """The nominal time step t_c / dt_fraction [cs] (shaking rounds it down to whole steps per period)."""
+        return self.contact_time / self.dt_fraction
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -118,6 +155,191 @@ class RunConfig:
 
 
 FIELDS = {f.name: f for f in dataclasses.fields(RunConfig)}
+
+
+# -- periods and the step budget -------------------------------------------------------
+# Computed with logarithms, so that no combination of finite inputs overflows, underflows
+# or divides by zero before it is refused.
+_LN10 = math.log(10.0)
+
+
+def _log_period(amplitude: float, alpha: float, gravity: float) -> float:
+    """ln of the vibration period 2π sqrt(A0 / (α g)) [cs]."""
+    return math.log(2.0 * math.pi) + 0.5 * (math.log(amplitude) - math.log(alpha) - math.log(gravity))
+
+
+def _log_dt(c) -> float:
+    """ln of the nominal step t_c / dt_fraction [cs]."""
+    return math.log(c.contact_time) - math.log(c.dt_fraction)
+
+
+def _logadd(a: float, b: float) -> float:
+    """ln(e^a + e^b)."""
+    hi, lo = max(a, b), min(a, b)
+    return hi if lo == -math.inf else hi + math.log1p(math.exp(lo - hi))
+
+
+def _value(log_x: float) -> float:
+    return math.exp(log_x) if log_x < 709.0 else math.inf
+
+
+def _count(log_x: float) -> str:
+    """A positive number given by its logarithm, as text (also beyond the float range)."""
+    if -700.0 < log_x < 709.0:
+        return f"{math.exp(log_x):.3g}"
+    e = math.floor(log_x / _LN10)
+    m = float(f"{10 ** (log_x / _LN10 - e):.3g}")
+    if m >= 10.0:
+        m, e = m / 10.0, e + 1
+    return f"{m:.3g}e{e:+d}"
+
+
+def _duration(log_seconds: float) -> str:
+    """A wall time given by the logarithm of its seconds, as text."""
+    s = _value(log_seconds)
+    for unit, size in (("years", 3.156e7), ("days", 86_400.0), ("h", 3600.0), ("min", 60.0)):
+        if s >= 2 * size * (1 - 1e-9):
+            return f"{_count(log_seconds - math.log(size))} {unit}"
+    return f"{s:.3g} s"
+
+
+def duration_text(seconds: float) -> str:
+    """A wall time [s] as text in s, min, h, days or years."""
+    return _duration(math.log(seconds)) if seconds > 0 else "0 s"
+
+
+def _sampling(c) -> int:
+    return math.lcm(c.series_per_period, c.flux_samples_per_period)
+
+
+def _budget(c) -> dict[str, float]:
+    """The step budget of a config whose fields are in range, as logarithms (never raises)."""
+    ld = _log_dt(c)
+    log_per = _log_period(c.amplitude, c.alpha, c.gravity) - ld  # nominal steps per period
+    # settle(): chunks of round(1 cs / dt) (at least 1) steps until settle_time has passed
+    log_settle = _logadd(_logadd(math.log(c.settle_time) - ld, -ld), 0.0)
+    log_prep = log_settle
+    if c.compaction_taps:
+        log_prep = math.log(2.0) + log_settle
+        log_taps = math.log(c.compaction_taps) + _log_period(c.amplitude, c.compaction_alpha, c.gravity) - ld
+        log_prep = _logadd(log_prep, _logadd(log_taps, 0.0))  # compact(): round(taps T / dt) steps
+    spp = _steps_per_period_or_none(c)
+    # rounded up to a multiple of the samplings: exactly as the run does, or (out of the float range) a bound
+    log_spp = math.log(spp) if spp is not None else _logadd(log_per, math.log(_sampling(c)))
+    log_shake = math.log(c.transient + c.periods) + log_spp
+    log_total = _logadd(log_prep, log_shake)
+    rate = SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * c.n_grains
+    return {"log_per_period": log_per, "log_prep": log_prep, "log_spp": log_spp, "log_shake": log_shake,
+            "log_total": log_total, "log_seconds": log_total + math.log(rate)}
+
+
+def _budget_parts(c, b) -> str:
+    return (f"{_count(b['log_total'])} steps of dt = t_c/dt_fraction = {_count(_log_dt(c))} cs (preparation at most "
+            f"{_count(b['log_prep'])}, shaking {_count(b['log_shake'])} = {_count(b['log_shake'] - b['log_spp'])} "
+            f"periods of {_count(b['log_spp'])} steps)")
+
+
+def _check_periods(c) -> None:
+    """Refuse a vibration (or tapping) period shorter than MIN_STEPS_PER_PERIOD nominal steps."""
+    ld = _log_dt(c)
+    step = (f"t_c/dt_fraction = {c.contact_time:g} cs / {c.dt_fraction:g} = {_count(ld)} cs; "
+            f"it must span at least {MIN_STEPS_PER_PERIOD}")
+    log_t = _log_period(c.amplitude, c.alpha, c.gravity)
+    if log_t - ld < math.log(MIN_STEPS_PER_PERIOD):
+        raise ConfigError(
+            f"alpha, amplitude, gravity, contact_time, dt_fraction: the vibration period 2π sqrt(A0/(α g)) = "
+            f"{_count(log_t)} cs (alpha = {c.alpha:g}, amplitude = {c.amplitude:g} mm, gravity = {c.gravity:g} mm/cs^2) "
+            f"spans {_count(log_t - ld)} time steps of {step} (lower alpha or contact_time, or raise amplitude or dt_fraction)"
+        )
+    if c.compaction_taps:
+        log_t = _log_period(c.amplitude, c.compaction_alpha, c.gravity)
+        if log_t - ld < math.log(MIN_STEPS_PER_PERIOD):
+            raise ConfigError(
+                f"compaction_alpha, amplitude, gravity, contact_time, dt_fraction: the period of the compaction taps "
+                f"2π sqrt(A0/(α g)) = {_count(log_t)} cs (compaction_alpha = {c.compaction_alpha:g}, amplitude = "
+                f"{c.amplitude:g} mm, gravity = {c.gravity:g} mm/cs^2) spans {_count(log_t - ld)} time steps of {step} "
+                f"(lower compaction_alpha or contact_time, raise dt_fraction, or set compaction_taps = 0)"
+            )
+
+
+def _check_numbers(c) -> None:
+    """The engine's own arithmetic (ω, the spring constant) must stay in the float range.
+
+    Reached only by extreme combinations that pass the period check and the step
+    budget, such as t_c = 1e-160 cs with dt_fraction = 1e-160 (a step of 10¹⁶⁰ contacts).
+    """
+    for name, alpha in (("alpha", c.alpha), ("compaction_alpha", c.compaction_alpha)):
+        omega = math.sqrt(alpha * c.gravity / c.amplitude)
+        if not 0.0 < omega < math.inf:
+            raise ConfigError(f"{name}, amplitude, gravity: ω = sqrt(α g / A0) = {omega:g} cs^-1 is out of the float range "
+                              f"({name} = {alpha:g}, amplitude = {c.amplitude:g} mm, gravity = {c.gravity:g} mm/cs^2)")
+    contact_parameters_or_error(c.restitution, c.contact_time, c.wall_factor, c.tangential_ratio)
+
+
+def contact_parameters_or_error(restitution: float, contact_time: float, wall_factor: float = 20.0,
+                                tangential_ratio: float = 1.0):
+    """The contact parameters of (ε, t_c), or a ConfigError when the spring constant leaves the float range."""
+    from .params import ContactParameters
+
+    try:
+        p = ContactParameters.from_restitution(restitution, contact_time, wall_factor, tangential_ratio)
+    except OverflowError:
+        p = None
+    if p is None or not 0.0 < p.spring_per_mass < math.inf or not math.isfinite(p.normal_dissipation):
+        raise ConfigError(f"contact_time: t_c = {contact_time:g} cs puts the spring constant K/m0 = ((π/t_c)² + μ²)/2 "
+                          f"out of the float range")
+    return p
+
+
+def step_budget(config: RunConfig) -> dict[str, Any]:
+    """How many steps a run of ``config`` needs, and a rough estimate of its wall time.
+
+    Keys: ``dt`` (the nominal step t_c/dt_fraction [cs]), ``steps_per_period``,
+    ``preparation`` (settling up to ``settle_time`` at dt, twice when
+    ``compaction_taps`` > 0, plus the taps: an *upper bound*, settling stops once the
+    bed is at rest), ``transient`` and ``measurement`` (periods × steps_per_period,
+    exact), ``shaking`` (their sum), ``total`` and ``seconds``.
+
+    ``seconds`` is a rough estimate, an upper bound like ``preparation``:
+    total × (1.0 µs + 0.0135 µs × N), fitted to the Gear-5 benchmark on this
+    project's machine (README "Performance"); another machine may be several times
+    faster or slower. Every config that validates has a finite budget of at most
+    ``max_steps`` steps.
+    """
+    b = _budget(config)
+    spp = steps_per_period(config)
+    prep = math.ceil(_value(b["log_prep"]))
+    shaking = (config.transient + config.periods) * spp
+    total = prep + shaking
+    return {
+        "dt": config.dt, "steps_per_period": spp, "preparation": prep, "transient": config.transient * spp,
+        "measurement": config.periods * spp, "shaking": shaking, "total": total,
+        "seconds": total * (SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * config.n_grains),
+    }
+
+
+def budget_text(config: RunConfig) -> str:
+    """The step budget in one line: steps, parts and the estimated wall time."""
+    b = _budget(config)
+    return (f"the run needs up to {_budget_parts(config, b)}, about "
+            f"{_duration(b['log_seconds'])} of wall time (rough estimate at N = {config.n_grains})")
+
+
+def steps_per_period(config: RunConfig) -> int:
+    """Steps in one period: ceil(T / (t_c/dt_fraction)), rounded up to a multiple of the samplings."""
+    period = 2.0 * math.pi / config.omega
+    m = _sampling(config)
+    base = math.ceil(period / (config.contact_time / config.dt_fraction) - 1e-9)
+    return m * math.ceil(base / m)
+
+
+def _steps_per_period_or_none(c) -> int | None:
+    """steps_per_period, or None where its arithmetic would leave the float range."""
+    omega = math.sqrt(c.alpha * c.gravity / c.amplitude)
+    dt = c.contact_time / c.dt_fraction
+    if not (0.0 < omega < math.inf and 0.0 < dt < math.inf and 1.0 <= 2.0 * math.pi / omega / dt < 1e300):
+        return None
+    return steps_per_period(c)
 
 
 def settings_hash(settings: dict[str, Any]) -> str:
@@ -193,6 +415,11 @@ def _check(f: dataclasses.Field, value: Any) -> Any:
     return value
 
 
+def check_settings(**values) -> dict[str, Any]:
+    """Check (and convert units of) single settings, without building a whole config."""
+    return {name: _check(FIELDS[name], v) for name, v in values.items()}
+
+
 def from_mapping(data: dict[str, Any]) -> RunConfig:
     """Build a config from a flat mapping; unknown keys are an error."""
     if not isinstance(data, dict):
@@ -247,12 +474,13 @@ def to_toml(config: RunConfig) -> str:
 
 def warnings_for(config: RunConfig) -> list[str]:
     """Legal but dubious settings, each as a one-line warning."""
-    from .params import ContactParameters
-
     out = []
+    b = _budget(config)
+    if b["log_total"] > math.log(WARN_STEPS) or b["log_seconds"] > math.log(WARN_SECONDS):
+        out.append(f"{budget_text(config)}; max_steps = {config.max_steps:.3g}")
     if config.dt_fraction < 20:
         out.append(f"dt_fraction = {config.dt_fraction:g} < 20: fewer than 20 steps per contact resolve it poorly")
-    p = ContactParameters.from_restitution(config.restitution, config.contact_time)
+    p = contact_parameters_or_error(config.restitution, config.contact_time)
     layers = config.n_grains / max(1, max_grains_in_box(config.box_width, config.diameter))
     overlap = layers * config.gravity / p.spring_per_mass
     if overlap > 0.1 * config.diameter:

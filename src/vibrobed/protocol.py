@@ -11,7 +11,9 @@
    the displacement map over ``displacement_periods`` periods, and time series.
 
 The time step is t_c/dt_fraction rounded down so that one period is a whole number
-of steps (a multiple of the sampling counts), so samples fall exactly on their phase.
+of steps (a multiple of the sampling counts), so samples fall exactly on their phase;
+the config refuses a period shorter than 20 such steps and a run of more than
+``max_steps`` steps (:func:`vibrobed.config.step_budget`).
 A run is fully determined by its config (which holds the seed). With a ``run_dir`` it
 writes a checkpoint every ``checkpoint_every`` periods, or by default about once a
 minute of wall time (at a period boundary, atomically), and can resume from it
@@ -21,6 +23,7 @@ every chunk boundary anyway, so the continuation repeats the same arithmetic.
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from collections.abc import Callable
@@ -29,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import RunConfig, settings_hash, to_toml
+from .config import OPERATIONAL, RunConfig, settings_hash, steps_per_period, to_toml
 from .container import Container
 from .observables import FluxField, detachment_ratio
 from .params import ContactParameters
@@ -41,14 +44,6 @@ CHECKPOINT = "checkpoint.npz"
 CONFIG_FILE = "config.toml"
 AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
-
-
-def steps_per_period(config: RunConfig) -> int:
-    """Steps in one period: ceil(T / (t_c/dt_fraction)), rounded up to a multiple of the samplings."""
-    period = 2.0 * math.pi / config.omega
-    m = math.lcm(config.series_per_period, config.flux_samples_per_period)
-    base = math.ceil(period / (config.contact_time / config.dt_fraction) - 1e-9)
-    return m * math.ceil(base / m)
 
 
 def contact_parameters(config: RunConfig) -> ContactParameters:
@@ -67,6 +62,11 @@ PREPARATION_FIELDS = (
 def preparation_key(config: RunConfig) -> str:
     """Hash of the settings that determine the settled bed (not the vibration or the measurement)."""
     return settings_hash({k: getattr(config, k) for k in PREPARATION_FIELDS})
+
+
+def _result_settings(settings: dict) -> dict:
+    """The settings that determine a run's result (how often to checkpoint and the step cap do not)."""
+    return {k: v for k, v in settings.items() if k not in OPERATIONAL}
 
 
 class Runner:
@@ -218,7 +218,7 @@ class Runner:
     def restore(self, path: Path) -> None:
         with np.load(path, allow_pickle=False) as z:
             d = {k: z[k] for k in z.files}
-        if str(d["config"]) != self.config.to_json():
+        if _result_settings(json.loads(str(d["config"]))) != _result_settings(self.config.to_dict()):
             raise ValueError(f"{path} belongs to another config")
         c = self.config
         sim = Simulation(

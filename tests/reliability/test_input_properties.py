@@ -30,7 +30,7 @@ def _below_range(name):
     if lo is not None:
         opts.append(st.floats(min_value=-1e9, max_value=lo, exclude_max=not m["lo_open"]))
     if hi is not None:
-        opts.append(st.floats(min_value=hi, max_value=1e9, exclude_min=not m["hi_open"]))
+        opts.append(st.floats(min_value=hi, max_value=max(1e9, 1e3 * hi), exclude_min=not m["hi_open"]))
     opts.append(st.sampled_from([math.nan, math.inf, -math.inf]))
     return st.one_of(opts)
 
