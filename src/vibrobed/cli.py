@@ -31,6 +31,7 @@ RUN_FLAGS = {
     "dt_fraction": ("--dt-fraction", "dt = t_c / this"),
     "trajectory_every": ("--trajectory-every", "store a frame every this many series samples"),
     "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (default 0: about once a minute)"),
+    "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()}
 
@@ -55,11 +56,18 @@ def _number_or_text(text: str):
 
 
 def _config_error_text(exc) -> str:
+    """The message with the config field it opens with named by its flag: ``--eps (restitution): ...``;
+    a list of fields (``alpha, amplitude, gravity: ...``) becomes their flags (``--alpha, --amplitude, gravity: ...``)."""
+    from .config import FIELDS
+
     msg = str(exc)
-    field = msg.split(":", 1)[0]
-    if field in FLAG_OF:
-        return f"{FLAG_OF[field]} ({field}){msg[len(field):]}"
-    return msg
+    head, sep, rest = msg.partition(":")
+    names = head.split(", ")
+    if not sep or not all(n in FIELDS for n in names) or not any(n in FLAG_OF for n in names):
+        return msg
+    if len(names) == 1:
+        return f"{FLAG_OF[head]} ({head}){sep}{rest}"
+    return ", ".join(FLAG_OF.get(n, n) for n in names) + sep + rest
 
 
 def _progress_factory(quiet: bool):
@@ -128,7 +136,7 @@ def cmd_run(args) -> int:
     else:
         config = _build_config(args)
         out = Path(args.out) if args.out else None
-    _warn(config)
+    _warn(config)  # also the step budget, when it is large
     progress, close = _progress_factory(args.quiet)
     try:
         result = run(config, progress=progress, run_dir=out, resume=resume)
@@ -191,13 +199,13 @@ def cmd_show(args) -> int:
 
 
 def cmd_params(args) -> int:
-    from .config import RunConfig
-    from .params import ContactParameters
+    from .config import FIELDS, check_settings, contact_parameters_or_error
 
-    cfg = RunConfig(
+    # the contact settings only: no vibration or step budget is involved
+    cfg = argparse.Namespace(**check_settings(
         restitution=args.eps, contact_time=args.tc, wall_factor=args.wall_factor, dt_fraction=args.dt_fraction,
-    )
-    p = ContactParameters.from_restitution(cfg.restitution, cfg.contact_time, cfg.wall_factor, cfg.tangential_ratio)
+    ))
+    p = contact_parameters_or_error(cfg.restitution, cfg.contact_time, cfg.wall_factor, FIELDS["tangential_ratio"].default)
     s = p.summary(cfg.dt_fraction)
     s["dt"] = s.pop("dt_suggested")
     if args.json:
