@@ -58,9 +58,9 @@ def cmd_sweep(args) -> int:
     workers = _workers(args.workers) if args.workers is not None else None
     spec = spec_for(args.what, args.quick)
     out = Path(args.out)
-    n = len(list(spec.points()))
-    print(f"sweep {spec.name!r}: {n} runs ({' × '.join(f'{len(v)} {k}' for k, v in spec.grid.items())} × "
-          f"{len(spec.seeds)} seeds) into {out}", file=sys.stderr)
+    points = list(spec.points())  # every point is checked (ranges, periods, step budget) before the first run
+    print(f"sweep {spec.name!r}: {len(points)} runs ({' × '.join(f'{len(v)} {k}' for k, v in spec.grid.items())} × "
+          f"{len(spec.seeds)} seeds) into {out}; {_budget_line([cfg for _, cfg in points])}", file=sys.stderr)
     ds = run_sweep(spec, out, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
     status = ds["status"].values.ravel().tolist()
     ok = status.count("ok")
@@ -81,6 +81,16 @@ def cmd_sweep(args) -> int:
     if missing:
         print(f"{missing} point(s) missing (not finished)")
     return 0 if ok == len(status) else 1
+
+
+def _budget_line(configs) -> str:
+    """Steps and estimated CPU time of the distinct runs (finished ones included)."""
+    from .config import duration_text, step_budget
+
+    budgets = [step_budget(c) for c in {c.key(): c for c in configs}.values()]
+    steps = sum(b["total"] for b in budgets)
+    seconds = sum(b["seconds"] for b in budgets)
+    return f"up to {steps:.3g} steps, about {duration_text(seconds)} of CPU time (rough estimate)"
 
 
 def cmd_plot(args) -> int:

@@ -720,13 +720,14 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     from .sweep import gather, run_configs, write_spec
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     if specs is None:
         specs = {n: experiment(n, quick) for n in NAMES}
         mode = mode or ("quick" if quick else "full")
     elif not isinstance(specs, dict):
         specs = {s.name: s for s in specs}
     mode = mode or "custom"
+    configs = [cfg for spec in specs.values() for _, cfg in spec.points()]  # every point checked before anything runs
+    out.mkdir(parents=True, exist_ok=True)
     started = time.strftime("%Y-%m-%d %H:%M:%S %Z")
     t0 = time.perf_counter()
     computed = [0]
@@ -734,8 +735,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
 
     # every point of every experiment on one executor, so both cores stay busy to the end
     runs = out / "runs"
-    computed[0] = run_configs([cfg for spec in specs.values() for _, cfg in spec.points()], runs,
-                              scheduler=scheduler, workers=workers, progress=progress, desc="reproduce")
+    computed[0] = run_configs(configs, runs, scheduler=scheduler, workers=workers, progress=progress, desc="reproduce")
     total = 0
     for name, spec in specs.items():
         write_spec(spec, out / name, runs)

@@ -71,11 +71,15 @@ class SweepSpec:
         return list(self.grid) + ["seed"]
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
-        """(coordinates, config) for every point of the grid × seeds."""
+        """(coordinates, config) for every point of the grid × seeds (a bad point raises ConfigError)."""
         names = list(self.grid)
         for values in itertools.product(*(self.grid[n] for n in names), self.seeds):
             coords = dict(zip(names + ["seed"], values))
-            yield coords, from_mapping({**self.base, **coords})
+            try:
+                config = from_mapping({**self.base, **coords})
+            except ConfigError as exc:  # the field first, then which point
+                raise ConfigError(f"{exc} (sweep {self.name!r}, point {coords})") from None
+            yield coords, config
 
     def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
@@ -232,8 +236,8 @@ def run_sweep(
     """
     out = Path(out)
     runs = Path(runs_dir) if runs_dir is not None else out / "runs"
+    points = list(spec.points())  # every point is checked before anything is written or run
     write_spec(spec, out, runs)
-    points = list(spec.points())
     coords_of = {cfg.key(): c for c, cfg in points}
     cb = None if on_point is None else (lambda cfg, summary: on_point(coords_of[cfg.key()], summary))
     run_configs([cfg for _, cfg in points], runs, scheduler=scheduler, workers=workers, progress=progress,
