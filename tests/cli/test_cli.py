@@ -71,6 +71,20 @@ def test_config_write_then_read_with_override(tmp_path, capsys):
         (["--periods", "-3"], "--periods"), (["--dt-fraction", "0"], "--dt-fraction"), (["--width", "0.5"], "--width"),
         (["--integrator", "euler"], "--integrator"), (["--seed", "abc"], "--seed"), (["--config", "/nonexistent.toml"], "config"),
         (["--bogus", "1"], "unrecognized"),
+        # a vibration period shorter than 20 steps of t_c/dt_fraction
+        (["--alpha", "1e300"], "--alpha, --amplitude, gravity, --tc, --dt-fraction: the vibration period 2π sqrt(A0/(α g)) = 6.59e-150 cs"),
+        (["--amplitude", "1e-300"], "amplitude = 1e-300 mm, gravity = 1 mm/cs^2) spans 2.22e-146 time steps"),
+        (["--tc", "1e300"], "t_c/dt_fraction = 1e+300 cs / 50 = 2e+298 cs; it must span at least 20"),
+        (["--dt-fraction", "1e-300"], "--alpha, --amplitude, gravity, --tc, --dt-fraction: the vibration period"),
+        # runs of more than max_steps steps
+        (["--tc", "1e-9"], "--max-steps (max_steps): the run needs up to 1.01e+14 steps of dt = t_c/dt_fraction = 2e-11 cs"),
+        (["--tc", "1e-9"], "about 7.51 years (rough estimate at N = 100), more than max_steps = 1e+10; to allow it, raise max_steps"),
+        (["--tc", "1e-9", "--max-steps", "1e13"], "more than max_steps = 1e+13"),
+        (["--periods", "1e12"], "shaking 2.33e+16 = 1e+12 periods of 2.33e+04 steps"),
+        (["--alpha", "1e-300"], "--max-steps"), (["--amplitude", "1e300"], "--max-steps"), (["--dt-fraction", "1e300"], "--max-steps"),
+        (["--max-steps", "0"], "--max-steps"), (["--max-steps", "1e19"], "--max-steps"),
+        # boxes and grain counts that cannot be allocated
+        (["--width", "1e300"], "--width"), (["--grains", "1e12", "--width", "1e5"], "--grains"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_files(args, names, tmp_path, capsys):
@@ -98,3 +112,40 @@ def test_entry_point_subprocess(tmp_path):
     assert json.loads(r.stdout.strip().splitlines()[-1])["n_grains"] == 30
     r = subprocess.run([sys.executable, "-m", "vibrobed.cli", "run", "--eps", "2"], capture_output=True, text=True)
     assert r.returncode == 2 and "Traceback" not in r.stderr and "--eps" in r.stderr
+
+
+class _Started(Exception):
+    """Raised instead of running: the command got as far as starting the run."""
+
+
+def test_a_large_run_warns_with_its_steps_and_wall_time_even_when_quiet(tmp_path, capsys, monkeypatch):
+    from vibrobed import protocol
+
+    def started(config, **kw):
+        raise _Started(config)
+
+    monkeypatch.setattr(protocol, "run", started)
+    with pytest.raises(_Started) as info:
+        main(["run", "--tc", "1e-4", "--quiet", "--out", str(tmp_path / "o")])
+    assert info.value.args[0].contact_time == 1e-4
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("vibrobed: warning: the run needs up to 1.01e+09 steps of dt = t_c/dt_fraction = 2e-06 cs")
+    assert "about 39.5 min of wall time" in line
+    # with the cap raised, a run above it starts (and warns)
+    with pytest.raises(_Started) as info:
+        main(["run", "--tc", "1e-6", "--max-steps", "2e11", "--quiet"])
+    assert info.value.args[0].max_steps == 2 * 10**11
+    assert "1.01e+11 steps" in capsys.readouterr().err
+    # an ordinary run does not warn
+    with pytest.raises(_Started):
+        main(["run", "--quiet", "--periods", "20"])
+    assert capsys.readouterr().err == ""
+
+
+def test_params_needs_no_step_budget_but_refuses_an_unrepresentable_spring(capsys):
+    assert main(["params", "--tc", "1e-9", "--json"]) == 0  # a run at this t_c is refused; its parameters are not
+    assert json.loads(capsys.readouterr().out)["dt"] == pytest.approx(2e-11)
+    for tc in ("1e-300", "1e300"):
+        assert main(["params", "--tc", tc]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and err.startswith(f"vibrobed: error: --tc (contact_time): t_c = {float(tc):g} cs")

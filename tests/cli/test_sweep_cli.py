@@ -75,7 +75,8 @@ def cli_sweep(tmp_path_factory):
     stdout, stderr = StringIO(), StringIO()
     with redirect_stdout(stdout), redirect_stderr(stderr):
         rc = main(["sweep", str(grid), "--out", str(out), "--quiet", "--workers", "2"])
-    return {"dir": d, "grid": grid, "spec": spec, "out": out, "first": first, "rc": rc, "stdout": stdout.getvalue()}
+    return {"dir": d, "grid": grid, "spec": spec, "out": out, "first": first, "rc": rc, "stdout": stdout.getvalue(),
+            "stderr": stderr.getvalue()}
 
 
 def test_sweep_cli_runs_a_grid_file_and_reports_where_results_went(cli_sweep):
@@ -84,6 +85,12 @@ def test_sweep_cli_runs_a_grid_file_and_reports_where_results_went(cli_sweep):
     assert f"wrote {out / 'sweep.nc'} and {out / 'sweep.csv'} (8 of 8 runs finished)" in cli_sweep["stdout"]
     assert "failed" not in cli_sweep["stdout"]
     assert json.loads((out / "sweep.json").read_text())["runs_dir"] == "runs"
+    # the step budget of all 8 points, before the first run
+    from vibrobed.config import step_budget
+
+    steps = sum(step_budget(cfg)["total"] for _, cfg in cli_sweep["spec"].points())
+    assert f"into {out}; up to {steps:.3g} steps, about " in cli_sweep["stderr"]
+    assert "of CPU time (rough estimate)" in cli_sweep["stderr"]
 
 
 def test_interrupted_sweep_recomputes_none_of_its_finished_points(cli_sweep):
@@ -173,9 +180,16 @@ def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
     (["plot", "{tmp}/nothing"], "no sweep"),
     (["plot"], "DIR"),
     (["reproduce", "--out", "{tmp}/o", "--workers", "-1"], "--workers"),
+    # every point is checked before the first run: a period shorter than 20 steps, a run of too many steps
+    (["sweep", "{tmp}/short.toml", "--out", "{tmp}/o"], "the vibration period"),
+    (["sweep", "{tmp}/short.toml", "--out", "{tmp}/o"], "(sweep 'short', point {'alpha': 1e+300, 'seed': 0})"),
+    (["sweep", "{tmp}/long.toml", "--out", "{tmp}/o"], "--max-steps (max_steps): the run needs up to 1.01e+14 steps"),
+    (["sweep", "{tmp}/long.toml", "--out", "{tmp}/o"], "(sweep 'long', point {'contact_time': 1e-09, 'seed': 1})"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, words):
     (tmp_path / "g.toml").write_text("[grid]\nalpha = [1.0]\n")
+    (tmp_path / "short.toml").write_text("seeds = [0]\n[grid]\nalpha = [2.0, 1e300]\n")
+    (tmp_path / "long.toml").write_text("seeds = [1]\n[grid]\ncontact_time = [0.01, 1e-9]\n")
     (tmp_path / "unknown.toml").write_text("grids = 1\n")
     (tmp_path / "badfield.toml").write_text("[grid]\nn_grainz = [1]\n")
     args = [a.replace("{tmp}", str(tmp_path)) for a in argv]

@@ -89,3 +89,81 @@ def test_malformed_cli_value(tmp_path, capsys, field, data):
     ))
     out = tmp_path / "out"
     _check(capsys, out, main(["run", FLAG_OF[field], value, "--out", str(out), "--quiet"]), FLAG_OF[field])
+
+
+# -- scales: alpha, amplitude, t_c (and dt_fraction, gravity, periods) over many orders of magnitude --
+def _log_uniform(lo_exp, hi_exp):
+    return st.floats(min_value=lo_exp, max_value=hi_exp).map(lambda e: 10.0**e)
+
+
+def _scale(lo_exp=-300, hi_exp=300):
+    # most of the range is refused; the narrow draws also reach the runs that are accepted
+    return st.one_of(_log_uniform(lo_exp, hi_exp), _log_uniform(-4, 4))
+
+
+scales = st.fixed_dictionaries(
+    {"alpha": _scale(), "amplitude": _scale(), "contact_time": _scale()},
+    optional={"dt_fraction": _scale(), "gravity": _scale(), "compaction_alpha": _scale(),
+              "periods": st.integers(1, 10**15), "max_steps": st.sampled_from([10**10, 10**18])},
+)
+
+
+@SETTINGS
+@given(values=scales)
+def test_any_scale_is_refused_in_one_line_or_has_a_finite_budget(values):
+    from vibrobed.config import ConfigError, RunConfig, step_budget, warnings_for
+    from vibrobed.protocol import Runner
+
+    try:
+        cfg = RunConfig(**values)
+    except ConfigError as exc:
+        msg = str(exc)
+        head = msg.split(":", 1)[0]
+        assert "\n" not in msg and all(name in FIELDS for name in head.split(", ")), msg
+        return
+    b = step_budget(cfg)
+    assert all(math.isfinite(v) for v in b.values())
+    assert b["steps_per_period"] >= 20 and 0 < b["preparation"] and b["total"] <= cfg.max_steps
+    assert 0 < b["seconds"] < math.inf
+    runner = Runner(cfg)  # what a run sets up before its first step
+    assert runner.nper == b["steps_per_period"]
+    assert 0 < runner.dt <= cfg.dt * (1 + 1e-9) and math.isfinite(runner.dt)
+    assert all("\n" not in w for w in warnings_for(cfg))
+
+
+class _Started(Exception):
+    pass
+
+
+@SETTINGS
+@given(values=scales)
+def test_any_scale_on_the_command_line_exits_2_in_one_line_or_starts(tmp_path, capsys, monkeypatch, values):
+    from vibrobed import protocol
+
+    def started(config, **kw):
+        raise _Started
+
+    monkeypatch.setattr(protocol, "run", started)
+    flags = {"alpha": "--alpha", "amplitude": "--amplitude", "contact_time": "--tc", "dt_fraction": "--dt-fraction",
+             "periods": "--periods", "max_steps": "--max-steps"}
+    argv = ["run", "--quiet", "--out", str(tmp_path / "out")]
+    rest = {}
+    for k, v in values.items():
+        if k in flags:
+            argv += [flags[k], repr(v)]
+        else:
+            rest[k] = v
+    if rest:
+        f = tmp_path / "c.toml"
+        f.write_text(tomli_w.dumps(rest))
+        argv += ["--config", str(f)]
+    try:
+        code = main(argv)
+    except _Started:
+        lines = capsys.readouterr().err.strip().splitlines()
+        assert all(line.startswith("vibrobed: warning: ") for line in lines), lines
+        return
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1 and "Traceback" not in err, err
+    assert err.startswith("vibrobed: error: ")
+    assert not (tmp_path / "out").exists()
