@@ -36,6 +36,7 @@ RUN_FLAGS = {
     "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
+    "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {"rotation": "--rotation"}
 
@@ -56,11 +57,18 @@ def _number_or_text(text: str):
 
 
 def _config_error_text(exc) -> str:
+    """The message with the config field it opens with named by its flag: ``--eps (restitution): ...``;
+    a list of fields (``alpha, amplitude, gravity: ...``) becomes their flags (``--alpha, --amplitude, gravity: ...``)."""
+    from .config import FIELDS
+
     msg = str(exc)
-    field = msg.split(":", 1)[0]
-    if field in FLAG_OF:
-        return f"{FLAG_OF[field]} ({field}){msg[len(field):]}"
-    return msg
+    head, sep, rest = msg.partition(":")
+    names = head.split(", ")
+    if not sep or not all(n in FIELDS for n in names) or not any(n in FLAG_OF for n in names):
+        return msg
+    if len(names) == 1:
+        return f"{FLAG_OF[head]} ({head}){sep}{rest}"
+    return ", ".join(FLAG_OF.get(n, n) for n in names) + sep + rest
 
 
 def _progress_factory(quiet: bool):
@@ -131,7 +139,7 @@ def cmd_run(args) -> int:
     else:
         config = _build_config(args)
         out = Path(args.out) if args.out else None
-    _warn(config)
+    _warn(config)  # also the step budget, when it is large
     progress, close = _progress_factory(args.quiet)
     try:
         result = run(config, progress=progress, run_dir=out, resume=resume)
@@ -195,16 +203,16 @@ def cmd_show(args) -> int:
 
 def cmd_params(args) -> int:
     from .cli_collide import model_from
+    from .config import check_settings
 
     cfg, model = model_from(args)
-    if isinstance(args.dt_fraction, str) or not args.dt_fraction > 0:
-        raise UsageError(f"--dt-fraction: expected a number > 0, got {args.dt_fraction!r}")
+    dtf = check_settings(dt_fraction=args.dt_fraction)["dt_fraction"]
     if cfg.contact_law != "linear" or cfg.friction_coefficient is not None or cfg.rotation:
-        return _print_model(model.summary(args.dt_fraction), args.json)
+        return _print_model(model.summary(dtf), args.json)
     from .params import ContactParameters
 
     p = ContactParameters.from_restitution(cfg.restitution, cfg.contact_time, cfg.wall_factor, cfg.tangential_ratio)
-    s = p.summary(args.dt_fraction)
+    s = p.summary(dtf)
     s["dt"] = s.pop("dt_suggested")
     if args.json:
         print(json.dumps(s))
@@ -214,7 +222,7 @@ def cmd_params(args) -> int:
     print(f"bottom:      t_c = {s['t_c_wall']:.6g} cs, eps = {s['eps_wall']:.6g}  (mu = D_n/2)")
     print(f"side walls:  D~_n = {s['D_n_side_wall']:.6g}, D~_t = {s['D_t_side_wall']:.6g} cs^-1 "
           f"(factor {s['wall_factor']:g}); t_c = {s['t_c_side_wall']:.6g} cs, eps = {s['eps_side_wall']:.6g}")
-    print(f"suggested dt = t_c/{cfg.dt_fraction:g} = {s['dt']:.6g} cs")
+    print(f"suggested dt = t_c/{dtf:g} = {s['dt']:.6g} cs")
     return 0
 
 

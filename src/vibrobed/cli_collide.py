@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 
 from .cli_errors import UsageError
@@ -21,17 +22,25 @@ def add_law_arguments(p, number) -> None:
 
 
 def model_from(args):
-    """The validated config fields of the law flags, and the ContactModel they make."""
-    from .config import from_mapping
-    from .protocol import contact_model
+    """The checked contact settings of the flags (no vibration or step budget is involved), and
+    the ContactModel they make."""
+    from .config import FIELDS, check_settings, contact_parameters_or_error
+    from .contact.model import ContactModel
 
     data = {"restitution": args.eps, "contact_time": args.tc, "wall_factor": args.wall_factor}
     for field in list(LAW_FLAGS) + ["rotation"]:
         v = getattr(args, field, None)
         if v is not None:
             data[field] = v
-    cfg = from_mapping(data)
-    return cfg, contact_model(cfg)
+    s = {k: f.default for k, f in FIELDS.items()} | check_settings(**data)
+    contact_parameters_or_error(s["restitution"], s["contact_time"], s["wall_factor"])  # K within the float range
+    model = ContactModel(
+        law=s["contact_law"], restitution=s["restitution"], contact_time=s["contact_time"],
+        wall_factor=s["wall_factor"], tangential_ratio=s["tangential_ratio"], reference_velocity=s["reference_velocity"],
+        friction=s["friction_coefficient"], tangential_stiffness_ratio=s["tangential_stiffness_ratio"],
+        rotation=s["rotation"], diameter_spread=s["diameter_spread"],
+    )
+    return argparse.Namespace(**s), model
 
 
 def cmd_collide(args) -> int:
