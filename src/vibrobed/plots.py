@@ -14,8 +14,8 @@ Every figure shows the mean over seeds with error bars = standard error over see
 and the single seeds as faint points (SPEC §10). :func:`plot_sweep` draws the figure
 that fits a sweep directory and writes ``DIR/<figure>.png`` and ``.pdf``.
 
-The data helpers (:func:`seed_stats`, :func:`mobile_fractions`, :func:`mean_field`,
-:func:`log_crossing`) are shared with :mod:`vibrobed.report`.
+The data helpers (:func:`mobile_fractions`, :func:`mean_field`, :func:`log_crossing`) are shared
+with :mod:`vibrobed.report`; the statistics over seeds are in :mod:`vibrobed.stats`.
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ from typing import Any
 
 import numpy as np
 
+from .stats import Stat, seed_stats, stat_of  # noqa: F401  (Stat: re-exported, older code imports it from here)
+
 FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls")
 DPI = 150
 # the paper's markers for the contact times of Fig. 1
@@ -37,40 +39,6 @@ MOVE_THRESHOLD_D0 = 1.0  # a grain "moves" if displaced by more than this many d
 
 
 # -- data helpers ---------------------------------------------------------------------
-@dataclass(frozen=True)
-class Stat:
-    """Mean ± standard error over seeds (``n`` finite values; ``se`` is nan for n < 2)."""
-
-    mean: float
-    se: float
-    n: int
-
-    def text(self, fmt: str = ".3g") -> str:
-        if not math.isfinite(self.mean):
-            return "n/a"
-        se = format(self.se, ".2g") if math.isfinite(self.se) else "?"
-        return f"{format(self.mean, fmt)} ± {se}"
-
-
-def stat_of(values) -> Stat:
-    """Mean and standard error (ddof = 1) of the finite values."""
-    v = np.asarray(values, dtype=float).ravel()
-    v = v[np.isfinite(v)]
-    n = len(v)
-    if n == 0:
-        return Stat(math.nan, math.nan, 0)
-    se = float(np.std(v, ddof=1) / math.sqrt(n)) if n >= 2 else math.nan
-    return Stat(float(np.mean(v)), se, n)
-
-
-def seed_stats(da, dim: str = "seed"):
-    """(mean, se, n) DataArrays over ``dim``, ignoring NaN (failed or missing runs)."""
-    n = da.count(dim)
-    mean = da.mean(dim, skipna=True)
-    se = da.std(dim, ddof=1, skipna=True) / np.sqrt(n)
-    return mean, se.where(n >= 2), n
-
-
 @dataclass
 class SweepData:
     """A loaded sweep: dataset, spec (if known), runs directory (if known)."""

@@ -10,8 +10,8 @@ Each claim of SPEC §9 gets a verdict — reproduced / not reproduced / ambiguou
 from a rule implemented here (``claim1`` … ``claim6``) and stated in the report; the
 functions take small xarray datasets, so each rule is testable on synthetic data.
 
-The statistics (SPEC §10): every number is a mean over seeds ± its standard error
-(sample standard deviation / sqrt(n)). "a > b" is established when
+The statistics (SPEC §10, :mod:`vibrobed.stats`, from :mod:`scipy.stats`): every number is
+a mean over seeds ± its standard error (sample standard deviation / sqrt(n)). "a > b" is established when
 a − b > k·sqrt(se_a² + se_b²) (k = 2, or 3 where one side was picked as the maximum or
 first crossing of a scan); right sign but below that → ambiguous; wrong sign → not
 reproduced. A claim with several parts is reproduced when every part is, not reproduced
@@ -21,12 +21,10 @@ when any part is, ambiguous otherwise.
 from __future__ import annotations
 
 import base64
-import html
 import json
 import math
 import os
 import platform
-import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -35,7 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from .plots import MOVE_THRESHOLD_D0, Stat, log_crossing, stat_of
+from .plots import MOVE_THRESHOLD_D0, log_crossing
+from .stats import Stat, spearman, stat_of
 
 REPRODUCED = "reproduced"
 NOT_REPRODUCED = "not reproduced"
@@ -117,30 +116,6 @@ def combine(verdicts) -> str:
     if any(x == NOT_REPRODUCED for x in v):
         return NOT_REPRODUCED
     return AMBIGUOUS
-
-
-def spearman(x, y) -> float:
-    """Spearman rank correlation (ties get their average rank); nan for < 3 points or a constant input."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    keep = np.isfinite(x) & np.isfinite(y)
-    x, y = x[keep], y[keep]
-    if len(x) < 3:
-        return math.nan
-    rx, ry = _ranks(x), _ranks(y)
-    if rx.std() == 0 or ry.std() == 0:
-        return math.nan
-    return float(np.corrcoef(rx, ry)[0, 1])
-
-
-def _ranks(v: np.ndarray) -> np.ndarray:
-    order = np.argsort(v, kind="stable")
-    ranks = np.empty(len(v))
-    ranks[order] = np.arange(len(v), dtype=float)
-    for u in np.unique(v):
-        tie = v == u
-        ranks[tie] = ranks[tie].mean()
-    return ranks
 
 
 def stats_along(da, dim: str) -> tuple[list[float], list[Stat]]:
@@ -547,7 +522,7 @@ def _wall_text(seconds: float | None) -> str:
 
 
 def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> list[tuple]:
-    """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown and HTML."""
+    """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown."""
     names = [n for n in ("fig1", "fig2", "fig3", "fig4", "walls") if (out / n).exists()]
     mode = meta.get("mode", "unknown")
     b: list[tuple] = [("h1", "Reproduction of Luding et al., Phys. Rev. E 50, R1762 (1994)")]
@@ -607,13 +582,6 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
     return b
 
 
-def _inline_html(text: str) -> str:
-    t = html.escape(text)
-    t = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", t)
-    t = re.sub(r"`(.+?)`", r"<code>\1</code>", t)
-    return t
-
-
 def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -641,31 +609,26 @@ def render_markdown(blocks: list[tuple]) -> str:
     return "\n".join(lines)
 
 
-def render_html(blocks: list[tuple], out: Path) -> str:
-    parts = ["<!DOCTYPE html>", "<html lang=\"en\"><head><meta charset=\"utf-8\">",
-             "<title>vibrobed reproduction report</title>",
-             "<style>body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45}"
-             "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #bbb;padding:0.3em 0.5em;"
-             "vertical-align:top}th{background:#eee}img{max-width:100%}figure{margin:1.5em 0}"
-             "figcaption{font-style:italic;font-size:0.9em}code{background:#f4f4f4}</style></head><body>"]
-    for blk in blocks:
-        kind = blk[0]
-        if kind in ("h1", "h2"):
-            parts.append(f"<{kind}>{_inline_html(blk[1])}</{kind}>")
-        elif kind == "p":
-            parts.append(f"<p>{_inline_html(blk[1])}</p>")
-        elif kind == "ul":
-            parts.append("<ul>" + "".join(f"<li>{_inline_html(x)}</li>" for x in blk[1]) + "</ul>")
-        elif kind == "table":
-            head = "".join(f"<th>{_inline_html(h)}</th>" for h in blk[1])
-            body = "".join("<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in r) + "</tr>" for r in blk[2])
-            parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
-        elif kind == "img":
-            data = base64.b64encode((out / blk[1]).read_bytes()).decode("ascii")
-            parts.append(f"<figure><img alt=\"{html.escape(blk[2])}\" src=\"data:image/png;base64,{data}\">"
-                         f"<figcaption>{_inline_html(blk[2])}</figcaption></figure>")
-    parts.append("</body></html>")
-    return "\n".join(parts) + "\n"
+HTML_STYLE = ("body{font-family:sans-serif;max-width:72em;margin:2em auto;padding:0 1em;line-height:1.45}"
+              "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}td,th{border:1px solid #bbb;padding:0.3em 0.5em;"
+              "vertical-align:top}th{background:#eee}img{max-width:100%}code{background:#f4f4f4}")
+
+
+def render_html(markdown: str, out: Path) -> str:
+    """REPORT.md as one standalone HTML page (markdown-it-py, CommonMark + tables), figures inline as data URIs."""
+    from markdown_it import MarkdownIt
+
+    md = MarkdownIt("commonmark", {"html": False}).enable("table")
+    tokens = md.parse(markdown)
+    for tok in tokens:
+        for child in tok.children or ():
+            if child.type == "image":
+                data = base64.b64encode((out / str(child.attrGet("src"))).read_bytes()).decode("ascii")
+                child.attrSet("src", f"data:image/png;base64,{data}")
+    body = md.renderer.render(tokens, md.options, {})
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
+            f"<title>vibrobed reproduction report</title>\n<style>{HTML_STYLE}</style></head><body>\n"
+            f"{body}</body></html>\n")
 
 
 META_FILE = "reproduce.json"
@@ -680,9 +643,9 @@ def write_report(out: str | Path, meta: dict[str, Any] | None = None) -> Path:
         p = out / META_FILE
         meta = json.loads(p.read_text()) if p.exists() else {"machine": machine_info()}
     verdicts = evaluate(out)
-    blocks = build_blocks(out, verdicts, meta)
-    atomic_write_text(out / "REPORT.md", render_markdown(blocks))
-    atomic_write_text(out / "REPORT.html", render_html(blocks, out))
+    markdown = render_markdown(build_blocks(out, verdicts, meta))
+    atomic_write_text(out / "REPORT.md", markdown)
+    atomic_write_text(out / "REPORT.html", render_html(markdown, out))
     atomic_write_text(out / "verdicts.json", json.dumps(
         {str(v.claim): {"claim": v.text, "verdict": v.verdict, "parts": v.parts} for v in verdicts}, indent=2) + "\n")
     return out / "REPORT.md"

@@ -10,8 +10,8 @@ import pytest
 import xarray as xr
 
 from vibrobed import report
-from vibrobed.plots import Stat
 from vibrobed.report import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
+from vibrobed.stats import Stat
 
 SEEDS = [0, 1, 2]
 FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
@@ -233,3 +233,16 @@ def test_reproduce_again_recomputes_nothing(tiny_report):
     meta = json.loads((out / "reproduce.json").read_text())
     assert meta["computed"] == 0 and meta["reused"] == len(list(fig3.points()))
     assert (out / "verdicts.json").read_text() == before  # same runs, same verdicts
+
+
+def test_html_renders_the_markdown_and_escapes_text(tmp_path):
+    from PIL import Image
+
+    Image.new("RGB", (4, 3), "white").save(tmp_path / "f.png")
+    md = ("# Title\n\nJ > 2 and <script>x</script> with **bold** and `code`.\n\n| a | b |\n|---|---|\n| 1 \\| 2 | 3 |\n\n"
+          "![a figure](f.png)\n")
+    html = report.render_html(md, tmp_path)
+    assert "<h1>Title</h1>" in html and "<strong>bold</strong>" in html and "<code>code</code>" in html
+    assert "&lt;script&gt;" in html and "<script>" not in html and "J &gt; 2" in html
+    assert "<table>" in html and "<td>1 | 2</td>" in html
+    assert html.count("data:image/png;base64,") == 1 and 'alt="a figure"' in html
