@@ -33,6 +33,14 @@ SUMMARY_KEYS = (
 )
 
 
+def _num(v: Any, spec: str = ".4g") -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, str):
+        return v
+    return format(v, spec)
+
+
 def _atomic_target(path: Path):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -103,6 +111,43 @@ class Result:
 
     def __getitem__(self, key: str) -> Any:
         return self.summary[key]
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (f"<vibrobed.Result: N = {s['n_grains']}, alpha = {s['alpha']:g}, t_c = {s['t_c']:g} cs, "
+                f"J = {_num(s['J'])}, sigma = {_num(s['sigma'])}>")
+
+    def _repr_html_(self) -> str:
+        """A table of the main values and the settings that differ from the defaults (shown by Jupyter)."""
+        import html
+
+        from .config import RunConfig
+
+        s = self.summary
+        rows = [
+            ("convection strength J (Eq. 8)", f"{_num(s['J'])} ± {_num(s['J_block_sem'], '.2g')} cells/sample"),
+            ("detachment ratio σ (Eq. 10)", f"{_num(s['sigma'])} ± {_num(s['sigma_block_sem'], '.2g')} "
+                                            f"(centre-of-mass frame: {_num(s['sigma_cm'])})"),
+            ("centre-of-mass height h_cm", f"{_num(s['h_cm'])} ± {_num(s['h_cm_block_sem'], '.2g')} mm "
+                                           f"(at rest: {_num(s['h_cm0'])} mm)"),
+            ("v0 = sqrt(⟨v²⟩)", f"{_num(s['v0'])} mm/cs"),
+            ("bed compacted by shaking", "yes" if s["compacted"] else "no"),
+            ("pair contact", f"K/m0 = {_num(s['K_over_m0'])} cs⁻², D_n = {_num(s['D_n'])} cs⁻¹, "
+                             f"D_t = {_num(s['D_t'])} cs⁻¹"),
+            ("bottom contact", f"t_c = {_num(s['t_c_wall'])} cs, ε = {_num(s['eps_wall'])}"),
+            ("side-wall contact", f"t_c = {_num(s['t_c_side_wall'])} cs, ε = {_num(s['eps_side_wall'])}"),
+            ("numerics", f"dt = {_num(s['dt'])} cs, {s['steps']} steps, {_num(s['steps_per_s'], '.3g')} steps/s, "
+                         f"wall time {_num(s['wall_time_s'], '.3g')} s"),
+        ]
+        default = RunConfig().to_dict()
+        changed = ", ".join(f"{k} = {v}" for k, v in self.config.to_dict().items() if v != default[k]) or "none"
+        rows.append(("settings that differ from the defaults", changed))
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(a)}</th><td style='text-align:left'>"
+                       f"{html.escape(b)}</td></tr>" for a, b in rows)
+        head = (f"vibrobed {s['version']} run: N = {s['n_grains']}, L = {s['width_mm']:g} mm, α = {s['alpha']:g}, "
+                f"t_c = {s['t_c']:g} cs, ε = {s['eps']:g}, wall factor {s['wall_factor']:g}, seed {s['seed']}, "
+                f"{s['periods']} periods, {s['integrator']}")
+        return f"<div class='vibrobed-summary'><p><strong>{html.escape(head)}</strong></p><table>{body}</table></div>"
 
     @classmethod
     def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
