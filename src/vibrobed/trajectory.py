@@ -172,9 +172,9 @@ def export_lammps_dump(dataset, path, frame: str = "lab") -> Path:
 
 # -- animation ---------------------------------------------------------------------------------
 class _Scene:
-    """One figure showing a frame of the bed; :meth:`show` moves it to another frame."""
+    """One figure (or the given ``ax``) showing a frame of the bed; :meth:`show` moves it to another frame."""
 
-    def __init__(self, fr: _Frames, overlay_flux: bool = False, dpi: int = 100):
+    def __init__(self, fr: _Frames, overlay_flux: bool = False, dpi: int = 100, ax=None):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.collections import EllipseCollection
         from matplotlib.figure import Figure
@@ -191,10 +191,14 @@ class _Scene:
         xlo, xhi = -w - m, L + w + m
         # figure: about 5 inches on its longer side, plus room for the title and labels
         span_x, span_z = xhi - xlo, zhi - zlo
-        scale = 5.0 / max(span_x, span_z)
-        fig = Figure(figsize=(max(3.0, span_x * scale + 1.2), max(3.0, span_z * scale + 1.3)), dpi=dpi)
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
+        own = ax is None
+        if own:
+            scale = 5.0 / max(span_x, span_z)
+            fig = Figure(figsize=(max(3.0, span_x * scale + 1.2), max(3.0, span_z * scale + 1.3)), dpi=dpi)
+            FigureCanvasAgg(fig)
+            ax = fig.add_subplot()
+        else:
+            fig = ax.figure
         ax.set_xlim(xlo, xhi)
         ax.set_ylim(zlo, zhi)
         ax.set_aspect("equal")
@@ -208,7 +212,10 @@ class _Scene:
             parts.append(f"$t_c$ = {s['t_c']:.3g} cs")
         if s.get("eps") is not None:
             parts.append(f"ε = {s['eps']:.3g}")
-        fig.suptitle(", ".join(parts), fontsize=10)
+        if own:
+            fig.suptitle(", ".join(parts), fontsize=10)
+        # on the user's axes the parameters go into the axes title, above time and z0
+        self._title_head = "" if own else ", ".join(parts) + "\n"
         self.label = ax.set_title("", fontsize=9, family="monospace")
         # the box: a U-shaped wall polygon, drawn outside 0 <= x <= L, z >= bottom
         self._box = np.array([(-w, H), (-w, -w), (L + w, -w), (L + w, H), (L, H), (L, 0.0), (0.0, 0.0), (0.0, H)])
@@ -226,7 +233,8 @@ class _Scene:
         self.quiver = None
         if overlay_flux:
             self._add_flux(ax)
-        fig.tight_layout()
+        if own:
+            fig.tight_layout()
         self.fig, self.ax = fig, ax
 
     def _add_flux(self, ax) -> None:
@@ -263,7 +271,7 @@ class _Scene:
             self.quiver.set_offsets(xy)
         period = fr.summary.get("period")
         phase = f" = {fr.time[i] / period:5.2f} T" if period else ""
-        self.label.set_text(f"t = {fr.time[i]:7.3f} cs{phase}, z0 = {fr.z0[i]:+6.3f} mm")
+        self.label.set_text(f"{self._title_head}t = {fr.time[i]:7.3f} cs{phase}, z0 = {fr.z0[i]:+6.3f} mm")
 
 
 def _layer_colours(z: np.ndarray, d0: float):
@@ -326,6 +334,20 @@ def animate(dataset, path, frame: str = "lab", fps: int = 20, overlay_flux: bool
             scene.show(i)
             writer.grab_frame()
     return path
+
+
+def draw_frame(dataset, index: int = 0, ax=None, frame: str = "lab", overlay_flux: bool = False):
+    """Draw frame ``index`` of a stored trajectory on ``ax`` (a new figure if None); returns the axes.
+
+    The same picture as one frame of :func:`animate`: disks of true diameter coloured by
+    their layer in the first frame, the box (at z0(t) in the lab frame), time and z0.
+    """
+    fr = _Frames(dataset, frame)
+    if not -fr.n_frames <= index < fr.n_frames:
+        raise TrajectoryError(f"frame index {index} out of range (the trajectory has {fr.n_frames} frames)")
+    scene = _Scene(fr, overlay_flux=overlay_flux, ax=ax)
+    scene.show(index % fr.n_frames)
+    return scene.ax
 
 
 def snapshot(dataset, path, index: int = 0, frame: str = "lab", overlay_flux: bool = False, dpi: int = 100) -> Path:

@@ -149,3 +149,50 @@ def test_log_crossing_and_seed_stats():
     mean, se, n = plots.seed_stats(da)
     assert mean.values.tolist() == [2.0, 2.0] and n.values.tolist() == [2, 1]
     assert se.values[0] == pytest.approx(1.0) and math.isnan(se.values[1])
+
+
+def test_every_figure_draws_on_the_axes_it_is_given(tiny):
+    """ax= / axes=: the function draws on the caller's axes, returns them, and makes no figure of its own."""
+    from matplotlib.collections import PatchCollection
+    from matplotlib.container import ErrorbarContainer
+    from matplotlib.figure import Figure
+    from matplotlib.quiver import Quiver
+
+    def errorbars(ax):
+        return [c for c in ax.containers if isinstance(c, ErrorbarContainer)]
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    assert plots.fig1(tiny / "fig1", ax=ax) is ax and len(errorbars(ax)) == 2
+    for name, fn in (("fig4", plots.fig4_J), ("fig4", plots.fig4_sigma), ("walls", plots.walls_panel),
+                     ("fig4", plots.overview)):
+        fig = Figure()
+        ax = fig.add_subplot()
+        assert fn(tiny / name, ax=ax) is ax and errorbars(ax) and fig.axes == [ax]
+    for name, fn, n in (("fig2", plots.fig2, 3), ("fig3", plots.fig3, 2), ("fig4", plots.fig4, 2), ("walls", plots.walls, 2)):
+        fig = Figure()
+        axes = list(fig.subplots(1, n))
+        assert fn(tiny / name, axes=axes) == axes and len(fig.axes) == n
+        assert all(a.collections or a.containers for a in axes)
+    ds = load_sweep(tiny / "fig2")
+    res = Result.load(tiny / "runs" / str(ds["run_key"].isel(contact_time=0, seed=0).values))
+    fig = Figure()
+    a, b = fig.subplots(1, 2)
+    assert plots.displacement_map(res, ax=a) is a
+    assert [type(c) for c in a.collections] == [PatchCollection, Quiver]
+    cfg = res.config
+    assert plots.flux_field(res.dataset["flux"], ax=b, cell_size=cfg.cell_size * cfg.diameter, width=cfg.box_width) is b
+    assert any(isinstance(c, Quiver) for c in b.collections) and fig.axes == [a, b]
+
+
+def test_sweep_summary_table_is_the_seed_mean_and_standard_error(tiny):
+    from vibrobed.sweep import summary_table
+
+    ds = load_sweep(tiny / "walls")
+    table = summary_table(ds, ("J", "sigma"))
+    assert list(table.index.names) == ["wall_factor", "contact_time"] and len(table) == 4
+    J = ds["J"].sel(wall_factor=1.0, contact_time=0.1).values
+    row = table.loc[(1.0, 0.1)]
+    assert row["J"] == pytest.approx(J.mean()) and row["J_se"] == pytest.approx(J.std(ddof=1) / math.sqrt(3))
+    assert row["ok"] == 3 and row["failed"] == 0 and row["missing"] == 0
+    assert "<table" in table._repr_html_()

@@ -236,3 +236,21 @@ def test_cli_errors_exit_2(argv, message, run_dir, bare_dir, tmp_path, capsys):
     assert err.startswith("vibrobed: error:") and message in err
     assert len(err.splitlines()) == 1
     assert not list(tmp_path.glob("t.*")) and not list(tmp_path.glob("a.*"))
+
+
+def test_draw_frame_draws_on_the_given_axes(ds):
+    from matplotlib.collections import EllipseCollection
+    from matplotlib.figure import Figure
+
+    from vibrobed.trajectory import draw_frame
+
+    fig = Figure()
+    left, right = fig.subplots(1, 2)
+    assert draw_frame(ds, 3, ax=right) is right and fig.axes == [left, right]
+    (disks,) = [c for c in right.collections if isinstance(c, EllipseCollection)]
+    lab = _lab(ds)
+    np.testing.assert_allclose(disks.get_offsets(), lab[3])
+    assert "N = 20" in right.get_title() and "t = " in right.get_title()
+    assert not left.collections and not fig._suptitle
+    with pytest.raises(TrajectoryError):
+        draw_frame(ds, 10_000, ax=left)
