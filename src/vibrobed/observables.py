@@ -24,7 +24,7 @@ class FluxField:
     For each sampling interval Δt every grain whose cell changed between t − Δt and
     t adds ½ × (new cell − old cell) — its displacement in integer cell coordinates,
     as Eq. 7 is written — to both its old and its new cell. J̃ is that sum averaged
-    over the samples, in cells per sample; J = sqrt(Σ_r |J̃(r)|²).
+    over the samples, in cells per sample; ``J = sqrt(Σ_r |J̃(r)|²)``.
 
     The variant ``field_mm`` / ``J_mm`` adds ½ × the real displacement [mm] instead.
 
@@ -98,7 +98,7 @@ class FluxField:
 
     @property
     def J(self) -> float:
-        """Convection strength J = sqrt(Σ_r |J̃(r)|²) (Eq. 8) [cells per sample]."""
+        """Convection strength ``J = sqrt(Σ_r |J̃(r)|²)`` (Eq. 8) [cells per sample]."""
         return float(np.sqrt(np.sum(self.field**2)))
 
     @property

@@ -259,7 +259,7 @@ class Simulation:
         self.obs[:] = 0.0
 
     def averages(self) -> dict[str, float]:
-        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ⟨|v_cm|²⟩."""
+        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ``⟨|v_cm|²⟩``."""
         n = self.obs[0]
         if n == 0:
             return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}

@@ -1,0 +1,33 @@
+"""
+J versus α on a small grid
+==========================
+
+A sweep: every point of a grid (here α × t_c) and two seeds, each run into its own directory,
+gathered into one xarray Dataset. :func:`vibrobed.plots.fig1` draws the paper's Fig. 1 from it
+(mean ± standard error over seeds, single seeds faint) and
+:func:`vibrobed.sweep.summary_table` gives the numbers.
+"""
+
+import tempfile
+
+import matplotlib.pyplot as plt
+
+from vibrobed import plots
+from vibrobed.sweep import SweepSpec, run_sweep, summary_table
+
+spec = SweepSpec(
+    "small-fig1",
+    base={"n_grains": 40, "width": 8.0, "periods": 10, "transient": 3},
+    grid={"contact_time": [0.2, 0.05], "alpha": [0.5, 1.0, 1.5, 2.0, 3.0]},
+    seeds=(0, 1),
+)
+out = tempfile.mkdtemp(prefix="vibrobed-gallery-")
+ds = run_sweep(spec, out, workers=1, progress=False)
+
+fig, ax = plt.subplots(figsize=(7, 5), layout="constrained")
+plots.fig1(out, ax=ax)
+
+# %%
+# Mean and standard error over the seeds at each grid point:
+
+summary_table(ds, ("J", "sigma"))
