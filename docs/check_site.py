@@ -15,7 +15,7 @@ browser is downloaded). A page fails on
   loaded with a query and must find something);
 * math that MathJax did not render, or rendered as an error.
 
-Prints one line per failure and a summary; exits 1 if anything failed.
+Prints one line per problem, a summary, and ``pages: N passed, M failed``; exits 1 if a page failed.
 """
 
 from __future__ import annotations
@@ -194,7 +194,8 @@ def main(argv: list[str] | None = None) -> int:
     n_bad = sum(len(p) for p in failures.values())
     print(f"check_site: {len(pages)} pages, {totals['links']} internal links, {totals['images']} images, "
           f"{totals['math']} math elements checked in {time.perf_counter() - t0:.0f} s: "
-          f"{len(pages) - len(failures)} pages passed, {len(failures)} failed ({n_bad} problems)")
+          f"{n_bad} problems")
+    print(f"pages: {len(pages) - len(failures)} passed, {len(failures)} failed")
     return 1 if failures else 0
 
 
