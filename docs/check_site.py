@@ -146,6 +146,7 @@ def check_page(page, root: Path, base: str, rel: str, shots: Path | None) -> tup
         page.screenshot(path=str(shots / f"{SCREENSHOT_PAGES[rel]}.png"), full_page=False)
     page.wait_for_timeout(50)  # late console messages
     problems += events
+    problems = list(dict.fromkeys(problems))  # a link used twice is one problem
     return problems, {"images": len(images), "links": n_links, "math": n_math}
 
 

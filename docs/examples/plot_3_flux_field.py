@@ -5,7 +5,8 @@ Flux field
 The field J̃(r) of Eq. 7 (the paper's Fig. 3): the net displacement of grains through each
 cell of side d0, per sample (one sample per period, at phase 0, in cells that move with the
 box), drawn four times longer. Its norm is the convection strength J of Eq. 8. Here the mean
-field of three seeds.
+field of three seeds at a long contact time: grains go down along both side walls, where the
+dissipation is 20 times stronger, and up in the middle — the two rolls of the paper's Fig. 3.
 """
 
 import matplotlib.pyplot as plt
