@@ -55,10 +55,12 @@ class SweepData:
 
     @property
     def grid_dims(self) -> list[str]:
+        """The swept fields (the dims of ``J`` other than ``seed``)."""
         return [d for d in self.ds["J"].dims if d != "seed"]
 
     @property
     def n_seeds(self) -> int:
+        """The number of seeds of the sweep."""
         return int(self.ds.sizes.get("seed", 1))
 
     def run_dirs(self, **point) -> list[tuple[int, Path]]:

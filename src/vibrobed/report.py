@@ -78,9 +78,11 @@ class Comparison:
 
     @property
     def z(self) -> float:
+        """The difference in combined standard errors (±inf when the error is zero)."""
         return self.diff / self.se if self.se > 0 else (math.inf if self.diff > 0 else -math.inf if self.diff < 0 else 0.0)
 
     def text(self) -> str:
+        """The comparison as printed in the report: Δ ± se, its z and the margin it needed."""
         if not math.isfinite(self.diff):
             return f"no data ({self.note})" if self.note else "no data"
         z = self.z
@@ -139,6 +141,7 @@ class Verdict:
 
     @property
     def text(self) -> str:
+        """The claim as stated in SPEC §9."""
         return CLAIMS[self.claim]
 
 
@@ -461,6 +464,7 @@ def evaluate(out: str | Path) -> list[Verdict]:
 
 
 def machine_info() -> dict[str, Any]:
+    """Versions (vibrobed, Python, numpy, numba), platform, CPU count and git commit, for the report."""
     import numba
 
     from . import __version__
@@ -587,6 +591,7 @@ def _md_cell(text: str) -> str:
 
 
 def render_markdown(blocks: list[tuple]) -> str:
+    """The report's blocks as Markdown (CommonMark with tables): the text of ``REPORT.md``."""
     lines: list[str] = []
     for blk in blocks:
         kind = blk[0]

@@ -53,6 +53,7 @@ def _atomic_target(path: Path):
 
 
 def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same directory, renamed into place."""
     path, tmp = _atomic_target(path)
     try:
         with open(tmp, "w", encoding="utf-8") as fh:
@@ -65,6 +66,7 @@ def atomic_write_text(path: Path, text: str) -> None:
 
 
 def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write ``arrays`` as an ``.npz`` file to ``path`` atomically (temporary file, fsync, rename)."""
     path, tmp = _atomic_target(path)
     try:
         with open(tmp, "wb") as fh:
@@ -77,6 +79,7 @@ def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def atomic_to_netcdf(ds, path: Path) -> None:
+    """Write an xarray Dataset as netCDF to ``path`` atomically (temporary file, rename)."""
     path, tmp = _atomic_target(path)
     try:
         ds.to_netcdf(tmp, engine="netcdf4")
@@ -101,10 +104,12 @@ class Result:
 
     @property
     def summary(self) -> dict[str, Any]:
+        """The summary values (the keys of ``vibrobed run --json``), a fresh dict."""
         return json.loads(self.dataset.attrs["summary"])
 
     @property
     def config(self):
+        """The :class:`~vibrobed.config.RunConfig` of the run."""
         from .config import from_mapping
 
         return from_mapping(json.loads(self.dataset.attrs["config"]))
@@ -151,6 +156,7 @@ class Result:
 
     @classmethod
     def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
+        """Assemble the Result of a finished run (used by :func:`vibrobed.protocol.run`)."""
         import xarray as xr
 
         t_c, eps = contact.pair_contact()
@@ -209,12 +215,14 @@ class Result:
         return cls(ds)
 
     def set_wall_time(self, seconds: float) -> None:
+        """Record the run's wall time [s] in the summary."""
         s = self.summary
         s["wall_time_s"] = seconds
         self.dataset.attrs["summary"] = json.dumps(s)
 
     # -- files --------------------------------------------------------------------
     def save(self, directory: str | Path) -> Path:
+        """Write ``DIR/result.nc`` and then ``DIR/summary.json`` (which marks a finished run); returns ``DIR``."""
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         atomic_to_netcdf(self.dataset, d / RESULT_FILE)
@@ -223,6 +231,7 @@ class Result:
 
     @classmethod
     def load(cls, directory: str | Path) -> Result:
+        """Read the Result stored in a run directory (``FileNotFoundError`` if it holds no finished result)."""
         import xarray as xr
 
         p = Path(directory) / RESULT_FILE

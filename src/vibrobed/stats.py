@@ -23,6 +23,7 @@ class Stat:
     n: int
 
     def text(self, fmt: str = ".3g") -> str:
+        """``mean ± se`` (``n/a`` without data, ``?`` for the error of a single seed)."""
         if not math.isfinite(self.mean):
             return "n/a"
         se = format(self.se, ".2g") if math.isfinite(self.se) else "?"

@@ -68,6 +68,7 @@ class SweepSpec:
 
     @property
     def dims(self) -> list[str]:
+        """The dimensions of the sweep dataset: the swept fields in grid order, then ``seed``."""
         return list(self.grid) + ["seed"]
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
@@ -78,6 +79,7 @@ class SweepSpec:
             yield coords, from_mapping({**self.base, **coords})
 
     def to_dict(self) -> dict[str, Any]:
+        """The spec as a JSON-able dict (as stored in ``sweep.json``)."""
         return {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
 
 
@@ -208,6 +210,7 @@ def run_configs(
 
 
 def write_spec(spec: SweepSpec, out: Path, runs: Path) -> None:
+    """Write ``out/sweep.json``: the spec and where its runs live (relative to ``out``)."""
     out.mkdir(parents=True, exist_ok=True)
     meta = {**spec.to_dict(), "runs_dir": os.path.relpath(runs, out)}
     atomic_write_text(out / SWEEP_FILE, json.dumps(meta, indent=2) + "\n")
@@ -291,6 +294,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
 
 
 def load_spec(out: str | Path) -> SweepSpec:
+    """The :class:`SweepSpec` stored in a sweep directory's ``sweep.json``."""
     p = Path(out) / SWEEP_FILE
     if not p.exists():
         raise FileNotFoundError(f"{out} holds no sweep ({SWEEP_FILE} missing)")
@@ -299,6 +303,7 @@ def load_spec(out: str | Path) -> SweepSpec:
 
 
 def load_sweep(out: str | Path):
+    """The gathered dataset ``out/sweep.nc``, loaded into memory (xarray Dataset)."""
     import xarray as xr
 
     with xr.open_dataset(Path(out) / "sweep.nc", engine="netcdf4") as ds:
