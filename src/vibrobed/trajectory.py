@@ -273,6 +273,13 @@ class _Scene:
         phase = f" = {fr.time[i] / period:5.2f} T" if period else ""
         self.label.set_text(f"{self._title_head}t = {fr.time[i]:7.3f} cs{phase}, z0 = {fr.z0[i]:+6.3f} mm")
 
+    def show_frame(self, index: int) -> None:
+        """:meth:`show` for a user's frame index (negative counts from the end), checked."""
+        n = self.fr.n_frames
+        if not -n <= index < n:
+            raise TrajectoryError(f"frame index {index} out of range (the trajectory has {n} frames)")
+        self.show(index % n)
+
 
 def _layer_colours(z: np.ndarray, d0: float):
     """Colours banding the grains by layer (height in diameters) in the first frame."""
@@ -342,21 +349,15 @@ def draw_frame(dataset, index: int = 0, ax=None, frame: str = "lab", overlay_flu
     The same picture as one frame of :func:`animate`: disks of true diameter coloured by
     their layer in the first frame, the box (at z0(t) in the lab frame), time and z0.
     """
-    fr = _Frames(dataset, frame)
-    if not -fr.n_frames <= index < fr.n_frames:
-        raise TrajectoryError(f"frame index {index} out of range (the trajectory has {fr.n_frames} frames)")
-    scene = _Scene(fr, overlay_flux=overlay_flux, ax=ax)
-    scene.show(index % fr.n_frames)
+    scene = _Scene(_Frames(dataset, frame), overlay_flux=overlay_flux, ax=ax)
+    scene.show_frame(index)
     return scene.ax
 
 
 def snapshot(dataset, path, index: int = 0, frame: str = "lab", overlay_flux: bool = False, dpi: int = 100) -> Path:
     """Save one frame of the animation as an image (PNG, PDF, ... by the suffix of ``path``)."""
-    fr = _Frames(dataset, frame)
-    if not -fr.n_frames <= index < fr.n_frames:
-        raise TrajectoryError(f"frame index {index} out of range (the trajectory has {fr.n_frames} frames)")
-    scene = _Scene(fr, overlay_flux=overlay_flux, dpi=dpi)
-    scene.show(index % fr.n_frames)
+    scene = _Scene(_Frames(dataset, frame), overlay_flux=overlay_flux, dpi=dpi)
+    scene.show_frame(index)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scene.fig.savefig(path, dpi=dpi)
