@@ -313,7 +313,7 @@ class Simulation:
         return self.obs[:3].copy()
 
     def averages(self) -> dict[str, float]:
-        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ⟨|v_cm|²⟩."""
+        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ``⟨|v_cm|²⟩``."""
         n = self.obs[0]
         if n == 0:
             return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}

@@ -68,6 +68,7 @@ class SweepSpec:
 
     @property
     def dims(self) -> list[str]:
+        """The dimensions of the sweep dataset: the swept fields in grid order, then ``seed``."""
         return list(self.grid) + ["seed"]
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
@@ -82,6 +83,7 @@ class SweepSpec:
             yield coords, config
 
     def to_dict(self) -> dict[str, Any]:
+        """The spec as a JSON-able dict (as stored in ``sweep.json``)."""
         return {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
 
 
@@ -212,6 +214,7 @@ def run_configs(
 
 
 def write_spec(spec: SweepSpec, out: Path, runs: Path) -> None:
+    """Write ``out/sweep.json``: the spec and where its runs live (relative to ``out``)."""
     out.mkdir(parents=True, exist_ok=True)
     meta = {**spec.to_dict(), "runs_dir": os.path.relpath(runs, out)}
     atomic_write_text(out / SWEEP_FILE, json.dumps(meta, indent=2) + "\n")
@@ -295,6 +298,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
 
 
 def load_spec(out: str | Path) -> SweepSpec:
+    """The :class:`SweepSpec` stored in a sweep directory's ``sweep.json``."""
     p = Path(out) / SWEEP_FILE
     if not p.exists():
         raise FileNotFoundError(f"{out} holds no sweep ({SWEEP_FILE} missing)")
@@ -303,7 +307,35 @@ def load_spec(out: str | Path) -> SweepSpec:
 
 
 def load_sweep(out: str | Path):
+    """The gathered dataset ``out/sweep.nc``, loaded into memory (xarray Dataset)."""
     import xarray as xr
 
     with xr.open_dataset(Path(out) / "sweep.nc", engine="netcdf4") as ds:
         return ds.load()
+
+
+def summary_table(ds, variables=("J", "sigma", "h_cm", "v0")):
+    """Mean and standard error over seeds per grid point of a sweep dataset, as a pandas DataFrame.
+
+    One row per grid point (indexed by the swept fields), columns ``<var>`` and ``<var>_se``
+    for each of ``variables`` (:func:`vibrobed.stats.seed_stats`: failed or missing runs left
+    out), and ``ok`` / ``failed`` / ``missing``, the number of seeds of each status. A sweep
+    dataset is a plain xarray Dataset (Jupyter shows xarray's own view); a DataFrame shows
+    itself as a table.
+    """
+    import pandas as pd
+
+    from .stats import seed_stats
+
+    columns = {}
+    for var in variables:
+        mean, se, _ = seed_stats(ds[var])
+        columns[var], columns[f"{var}_se"] = mean, se
+    for state in ("ok", "failed", "missing"):
+        columns[state] = (ds["status"] == state).sum("seed")
+    grid = [d for d in ds["J"].dims if d != "seed"]
+    if not grid:
+        return pd.DataFrame({k: [float(v.values)] for k, v in columns.items()})
+    frame = pd.DataFrame({k: v.transpose(*grid).values.ravel() for k, v in columns.items()},
+                         index=pd.MultiIndex.from_product([ds[d].values for d in grid], names=grid))
+    return frame.astype({s: int for s in ("ok", "failed", "missing")})
