@@ -26,8 +26,7 @@ def test_history_follows_the_pair_whatever_the_new_order():
         old.hist[0, q] = rng.normal() if q % 3 else 0.0  # some pairs without history
         old.hist[1, q] = abs(rng.normal()) if q % 3 else 0.0
     old.n_pairs[0] = m
-    xi = {tuple(sorted((int(old.pi[q]), int(old.pj[q])))): (old.hist[0, q] * (1 if old.pi[q] < old.pj[q] else -1),
-                                                           old.hist[1, q]) for q in range(m)}
+    xi = {tuple(sorted((int(old.pi[q]), int(old.pj[q])))): (old.hist[0, q], old.hist[1, q]) for q in range(m)}
     k = save_history(old, n)
     # the rebuilt list: shuffled, orientations flipped at random, a few new pairs
     perm = rng.permutation(m)
@@ -40,8 +39,8 @@ def test_history_follows_the_pair_whatever_the_new_order():
     for q in range(len(new_pairs)):
         i, j = int(old.pi[q]), int(old.pj[q])
         want = xi.get((min(i, j), max(i, j)), (0.0, 0.0))
-        # ξ is along the tangent of the entry's own orientation (i → j): flips sign with it
-        assert old.hist[0, q] == (want[0] if i < j else -want[0])
+        # ξ is symmetric in the pair (v_t is the same seen from i or from j): never flipped
+        assert old.hist[0, q] == want[0]
         assert old.hist[1, q] == want[1]
 
 
@@ -53,12 +52,28 @@ def _frictional_bed(integrator="gear5"):
     return m, sim
 
 
+def test_physics_does_not_depend_on_the_list_skin():
+    # the skin decides only when the list is rebuilt and in which order it stores pairs; with the
+    # history carried correctly two skins give the same motion to round-off (5e-12 mm over 400
+    # steps: reassociated sums, amplified by the bed's chaos; a flipped spring gave 1e-2 mm)
+    m = ContactModel(contact_time=0.1, friction=0.5, rotation=True)
+    s = Simulation(place_grains(100, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=0.002)
+    settle(s, max_time=200)
+    box = Container.from_alpha(WIDTH, 1.1, 2.0, 1.0)
+    a, b = (Simulation(s.positions, contact=m, container=box, dt=0.002, skin=k) for k in (0.1, 0.2))
+    rebuilds = 0
+    for _ in range(400):
+        rebuilds += a.advance(1).rebuilds + b.advance(1).rebuilds
+    assert rebuilds > 2  # the lists were rebuilt, at different times
+    assert np.abs(a.positions - b.positions).max() < 5e-12
+
+
 def test_history_survives_rebuilds_and_state_bit_identically():
     m, sim = _frictional_bed()
     st = sim.get_state()
     assert np.count_nonzero(st["pair_hist"][0]) > 10  # sticking and sliding contacts hold a spring
     # a forced rebuild keeps every contact's spring (looked up by grain pair)
-    before = {tuple(sorted(p)): (h if p[0] < p[1] else -h) for p, h in zip(st["pairs"].T.tolist(), st["pair_hist"][0])}
+    before = {tuple(sorted(p)): h for p, h in zip(st["pairs"].T.tolist(), st["pair_hist"][0])}
     sim._invalidate_list()
     sim.advance(1)
     st1 = sim.get_state()
@@ -67,6 +82,9 @@ def test_history_survives_rebuilds_and_state_bit_identically():
         key = tuple(sorted(p))
         if h != 0.0:
             assert key in before and before[key] != 0.0  # no spring appears from nowhere in one step
+            # a resting bed: one step changes a spring by v_t dt, far less than its length;
+            # a sign flip (the list storing the pair the other way round) would not be small
+            assert abs(h - before[key]) < 1e-3 * abs(before[key]) + 1e-12, key
             moved += 1
     assert moved > 10
     # get_state/set_state: a twin continues bit-identically, through the shaking and its rebuilds

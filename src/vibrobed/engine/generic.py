@@ -17,6 +17,8 @@ spring (Cundall–Strack): ξ ← ξ + v_t dt, F_t = −K_t ξ − γ_t v_t capp
 the cap binds, F_t = ±μ|F_n| and ξ is set back to match it, K_t ξ = −(F_t + γ_t v_t).
 ξ (and a law's largest overlap) belongs to the contact: pairs store it per list entry
 and carry it over list rebuilds by grain pair (:func:`carry_history`); walls per grain.
+Both are symmetric in the pair (v_t and F_t t do not change when i and j swap), so the
+physics does not depend on the list's order, nor on when the list is rebuilt.
 """
 
 from __future__ import annotations
@@ -220,7 +222,10 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
 @njit(cache=True, error_model="numpy")
 def save_history(lists, n):
     """Before a rebuild: keep the history of the old list's contacts, keyed by grain pair
-    (key min·N + max; ξ stored for the orientation min → max). Returns how many."""
+    (key min·N + max). Returns how many.
+
+    Neither slot depends on the order in which the list stores a pair: swapping i and j
+    flips both w = v_i − v_j and n, so v_t = −w_x n_z + w_z n_x, and with it ξ, is unchanged."""
     m = 0
     for q in range(lists.n_pairs[0]):
         h0 = lists.hist[0, q]
@@ -229,7 +234,7 @@ def save_history(lists, n):
             i = np.int64(lists.pi[q])
             j = np.int64(lists.pj[q])
             lists.okey[m] = i * n + j if i < j else j * n + i
-            lists.ohist[0, m] = h0 if i < j else -h0
+            lists.ohist[0, m] = h0
             lists.ohist[1, m] = h1
             m += 1
     return m
@@ -237,9 +242,8 @@ def save_history(lists, n):
 
 @njit(cache=True, error_model="numpy")
 def carry_history(lists, n, m):
-    """After a rebuild: give each new list entry the history its grain pair had (ξ turned to
-    the entry's orientation), zero for new pairs. A contact thus keeps its history whatever
-    order the rebuilt list puts it in."""
+    """After a rebuild: give each new list entry the history its grain pair had, zero for new
+    pairs. A contact thus keeps its history whatever order the rebuilt list puts it in."""
     order = np.argsort(lists.okey[:m])
     keys = lists.okey[:m][order]
     for q in range(lists.n_pairs[0]):
@@ -253,6 +257,5 @@ def carry_history(lists, n, m):
         a = np.searchsorted(keys, key)
         if a < m and keys[a] == key:
             src = order[a]
-            h0 = lists.ohist[0, src]
-            lists.hist[0, q] = h0 if i < j else -h0
+            lists.hist[0, q] = lists.ohist[0, src]
             lists.hist[1, q] = lists.ohist[1, src]
