@@ -1,0 +1,238 @@
+"""Speed of vibrobed's contact laws, side by side with LAMMPS (and with an older vibrobed).
+
+    python benchmarks/bench_laws.py                        # 5 repeats, 100 000 steps each
+    python benchmarks/bench_laws.py --repeats 3 --steps 50000
+    python benchmarks/bench_laws.py --old-src /path/to/old/checkout/src   # before/after of the paper model
+
+All on the paper's bed (N = 100, L = 13 d0, α = 2, ε = 0.9, A0 = 1.1 mm) at t_c = 0.01 cs,
+dt = t_c/50 rounded to whole steps per period, shaking phase only, single-threaded
+(OMP/NUMBA threads = 1), after JIT warm-up; medians of ``--repeats`` with the codes
+alternating inside every repeat, so that drifts of a shared machine hit all alike.
+
+1. The paper's model (linear, viscous, Gear-5): vibrobed now, an older vibrobed
+   (``--old-src``: its ``src`` directory, run in a subprocess with PYTHONPATH pointing
+   there, the same bed from an .npz), LAMMPS ``pair gran/hooke`` and LAMMPS
+   ``pair granular`` with the same model (hooke / linear_nohistory / velocity damping).
+2. Each new law vs LAMMPS ``pair granular`` with the same model (the mapping of
+   ``lammps_laws.py``), each from its own bed settled by vibrobed with that law;
+   walton_braun has no LAMMPS counterpart (vibrobed only).
+3. The cost of friction history and rotation (vibrobed, generic path): linear with
+   friction (μ = 0.5), with rotation, with both, vs plain linear through the generic
+   path; plain equal disks take the vectorised paper path, so the generic plain linear
+   is reached by passing every grain's diameter (= d0, the polydisperse code path).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE))
+
+D0, A0, ALPHA, EPS, G = 2.0, 1.1, 2.0, 0.9, 1.0
+WIDTH = 13 * D0
+T_C = 0.01
+
+
+def shaking_dt(t_c: float) -> tuple[float, int]:
+    import math  # noqa: PLC0415
+
+    omega = math.sqrt(ALPHA * G / A0)
+    period = 2 * math.pi / omega
+    n = 20 * math.ceil(period / (t_c / 50) / 20)
+    return period / n, n
+
+
+def time_vibrobed(bed, contact, steps: int, diameters=None) -> float:
+    """µs/step of vibrobed (Gear-5) shaking ``bed`` with ``contact`` (a ContactModel or the
+    paper's ContactParameters; the latter works with older vibrobeds too)."""
+    from vibrobed import Container, Simulation  # noqa: PLC0415
+
+    dt, nper = shaking_dt(T_C)
+    kw = {} if diameters is None else {"diameters": diameters}
+    sim = Simulation(bed, contact=contact, container=Container.from_alpha(WIDTH, A0, ALPHA, G), dt=dt, **kw)
+    chunk = nper // 20  # as a run samples its time series
+    sim.advance(chunk)  # compile (cached) and warm up
+    t0 = time.perf_counter()
+    done = 0
+    while done < steps:
+        sim.advance(chunk)
+        done += chunk
+    return (time.perf_counter() - t0) / done * 1e6
+
+
+def _worker(argv) -> int:
+    """Subprocess entry: time the paper's model with whatever vibrobed is importable."""
+    bed_file, steps = argv[0], int(argv[1])
+    from vibrobed import ContactParameters  # noqa: PLC0415
+
+    bed = np.load(bed_file)["positions"]
+    us = time_vibrobed(bed, ContactParameters.from_restitution(EPS, T_C), steps)
+    import vibrobed  # noqa: PLC0415
+
+    print(json.dumps({"us_per_step": us, "file": vibrobed.__file__}))
+    return 0
+
+
+def time_old(old_src: str, bed_file: str, steps: int) -> float:
+    env = {**os.environ, "PYTHONPATH": old_src}
+    out = subprocess.run([sys.executable, __file__, "--worker", bed_file, str(steps)], env=env, capture_output=True,
+                         text=True, check=True).stdout
+    r = json.loads(out.strip().splitlines()[-1])
+    if not r["file"].startswith(str(Path(old_src).resolve())) and not r["file"].startswith(old_src):
+        raise RuntimeError(f"the old-engine worker imported {r['file']}, not {old_src}")
+    return r["us_per_step"]
+
+
+def time_lammps_hooke(bed, steps: int) -> float:
+    from lammps_reference import run_lammps  # noqa: PLC0415
+
+    r = run_lammps(len(bed), T_C, alpha=ALPHA, eps=EPS, steps=steps, settle_cs=0.0, width_d0=WIDTH / D0, positions=bed)
+    return r["us_per_step"]
+
+
+def time_lammps_granular(bed, cm, steps: int) -> float:
+    from lammps_laws import LammpsBed  # noqa: PLC0415
+
+    dt, _ = shaking_dt(T_C)
+    b = LammpsBed(cm, bed, None, None, width=WIDTH, dt=dt, alpha=ALPHA)
+    t0 = time.perf_counter()
+    b.advance(steps)
+    us = (time.perf_counter() - t0) / steps * 1e6
+    b.close()
+    return us
+
+
+def settled(cm, seed: int = 1):
+    from vibrobed import Container, Simulation  # noqa: PLC0415
+    from vibrobed.state import place_grains, settle  # noqa: PLC0415
+
+    sim = Simulation(place_grains(100, WIDTH, D0, seed), contact=cm, container=Container(WIDTH), dt=T_C / 50)
+    settle(sim, max_time=500)
+    return sim.positions
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "--worker":
+        return _worker(argv[1:])
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--steps", type=int, default=100_000, help="timed steps per measurement")
+    ap.add_argument("--old-src", help="src/ of an older vibrobed checkout, for the before/after of the paper model")
+    ap.add_argument("--skip", default="", help="comma-separated sections to skip: paper,laws,cost")
+    a = ap.parse_args(argv)
+    skip = set(filter(None, a.skip.split(",")))
+
+    import vibrobed  # noqa: PLC0415
+    from lammps_laws import MODELS, contact_model  # noqa: PLC0415
+    from lammps_reference import lammps_available  # noqa: PLC0415
+    from vibrobed import ContactParameters  # noqa: PLC0415
+    from vibrobed.contact.model import ContactModel  # noqa: PLC0415
+
+    use_lammps = lammps_available()
+    dt, nper = shaking_dt(T_C)
+    print(f"# vibrobed {vibrobed.__version__} ({Path(vibrobed.__file__).parent}) — {platform.processor() or platform.machine()},"
+          f" {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f}, Python {platform.python_version()}")
+    print(f"# t_c = {T_C} cs, dt = {dt:.6g} cs ({nper} steps/period), {a.steps} timed steps, median of {a.repeats}, "
+          f"1 thread each; LAMMPS {'yes' if use_lammps else 'not available'}")
+    med = statistics.median
+
+    if "paper" not in skip:
+        from bench import settled_paper_bed  # noqa: PLC0415
+
+        bed = settled_paper_bed(T_C)
+        p = ContactParameters.from_restitution(EPS, T_C)
+        rows: dict[str, list[float]] = {"vibrobed (this)": []}
+        with tempfile.TemporaryDirectory() as tmp:
+            bed_file = os.path.join(tmp, "bed.npz")
+            np.savez(bed_file, positions=bed)
+            if a.old_src:
+                rows[f"vibrobed old ({a.old_src})"] = []
+                time_old(a.old_src, bed_file, 2000)  # compile its kernels into its own cache
+            if use_lammps:
+                rows["LAMMPS gran/hooke"] = []
+                rows["LAMMPS granular hooke"] = []
+            time_vibrobed(bed, p, 2000)
+            for _ in range(a.repeats):
+                rows["vibrobed (this)"].append(time_vibrobed(bed, p, a.steps))
+                if a.old_src:
+                    rows[f"vibrobed old ({a.old_src})"].append(time_old(a.old_src, bed_file, a.steps))
+                if use_lammps:
+                    rows["LAMMPS gran/hooke"].append(time_lammps_hooke(bed, a.steps))
+                    rows["LAMMPS granular hooke"].append(time_lammps_granular(bed, ContactModel(
+                        restitution=EPS, contact_time=T_C), a.steps))
+        ref = med(rows["LAMMPS gran/hooke"]) if use_lammps else None
+        this = med(rows["vibrobed (this)"])
+        print("\n## 1. The paper's model (linear, viscous, Gear-5), identical settled bed")
+        print(f"{'code':>44} {'us/step':>9} {'runs (us/step)':>36} {'LAMMPS gran/hooke / code':>25} {'code / this':>12}")
+        for code, us in rows.items():
+            r = f"{ref / med(us):24.2f}x" if ref else f"{'-':>25}"
+            print(f"{code:>44} {med(us):9.3f} {' '.join(f'{x:.3f}' for x in us):>36} {r} {med(us) / this:11.2f}x")
+        sys.stdout.flush()
+
+    if "laws" not in skip:
+        print("\n## 2. New laws vs LAMMPS pair granular with the same model (each from its own settled bed)")
+        print(f"{'model':>16} {'vibrobed us/step':>17} {'LAMMPS us/step':>15} {'LAMMPS / vibrobed':>18}   runs vibrobed | LAMMPS")
+        names = list(MODELS) + ["walton_braun"]
+        for name in names:
+            cm = contact_model(name, T_C) if name in MODELS else ContactModel(law="walton_braun", restitution=EPS,
+                                                                               contact_time=T_C)
+            bed = settled(cm)
+            time_vibrobed(bed, cm, 2000)
+            v, lm = [], []
+            for _ in range(a.repeats):
+                v.append(time_vibrobed(bed, cm, a.steps))
+                if use_lammps and name in MODELS:
+                    lm.append(time_lammps_granular(bed, cm, a.steps))
+            ratio = f"{med(lm) / med(v):17.2f}x" if lm else f"{'(no LAMMPS law)':>18}"
+            lcol = f"{med(lm):15.3f}" if lm else f"{'-':>15}"
+            print(f"{name:>16} {med(v):17.3f} {lcol} {ratio}   {' '.join(f'{x:.3f}' for x in v)} | "
+                  f"{' '.join(f'{x:.3f}' for x in lm)}")
+            sys.stdout.flush()
+
+    if "cost" not in skip:
+        from bench import settled_paper_bed  # noqa: PLC0415
+
+        bed = settled_paper_bed(T_C)
+        n = len(bed)
+        eq = np.full(n, D0)
+        cases = [
+            ("linear, paper path", ContactModel(restitution=EPS, contact_time=T_C), None),
+            ("linear, generic (diameters given)", ContactModel(restitution=EPS, contact_time=T_C), eq),
+            ("linear + friction", ContactModel(restitution=EPS, contact_time=T_C, friction=0.5), None),
+            ("linear + rotation", ContactModel(restitution=EPS, contact_time=T_C, rotation=True), None),
+            ("linear + friction + rotation", ContactModel(restitution=EPS, contact_time=T_C, friction=0.5,
+                                                          rotation=True), None),
+        ]
+        for _, cm, d in cases:
+            time_vibrobed(bed, cm, 2000, diameters=d)
+        runs = {c[0]: [] for c in cases}
+        for _ in range(a.repeats):
+            for label, cm, d in cases:
+                runs[label].append(time_vibrobed(bed, cm, a.steps, diameters=d))
+        base = med(runs["linear, generic (diameters given)"])
+        print("\n## 3. Cost of friction history and rotation (vibrobed Gear-5, paper bed settled with the paper's law)")
+        print(f"{'case':>36} {'us/step':>9} {'ns/particle-step':>17} {'vs generic linear':>18} {'extra ns/particle-step':>23}")
+        for label, us in runs.items():
+            m = med(us)
+            print(f"{label:>36} {m:9.3f} {m * 1e3 / n:17.2f} {m / base:17.2f}x {(m - base) * 1e3 / n:23.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
