@@ -19,7 +19,12 @@ alternating inside every repeat, so that drifts of a shared machine hit all alik
 3. The cost of friction history and rotation (vibrobed, generic path): linear with
    friction (μ = 0.5), with rotation, with both, vs plain linear through the generic
    path; plain equal disks take the vectorised paper path, so the generic plain linear
-   is reached by passing every grain's diameter (= d0, the polydisperse code path).
+   is reached by passing every grain's diameter (= d0, the polydisperse code path, which
+   also does the per-pair mass and radius arithmetic). Timed twice: (a) the settled bed
+   in a still container (every case integrates the same contacts, no list rebuilds: the
+   cost per contact evaluation), (b) shaken (each case's own dynamics: the number of
+   contacts and of list rebuilds differ, printed beside). The increments printed under
+   each table are differences of medians between the cases named.
 """
 
 from __future__ import annotations
@@ -57,22 +62,35 @@ def shaking_dt(t_c: float) -> tuple[float, int]:
     return period / n, n
 
 
-def time_vibrobed(bed, contact, steps: int, diameters=None) -> float:
+def time_vibrobed(bed, contact, steps: int, diameters=None, still: bool = False, stats: dict | None = None) -> float:
     """µs/step of vibrobed (Gear-5) shaking ``bed`` with ``contact`` (a ContactModel or the
-    paper's ContactParameters; the latter works with older vibrobeds too)."""
+    paper's ContactParameters; the latter works with older vibrobeds too). ``still``: the
+    container at rest (the settled bed stays put: the same contacts for every model, no
+    list rebuilds). ``stats`` receives the list rebuilds per 1000 steps and the mean
+    number of contacts at the chunk ends (where the engine reports them)."""
     from vibrobed import Container, Simulation  # noqa: PLC0415
 
     dt, nper = shaking_dt(T_C)
     kw = {} if diameters is None else {"diameters": diameters}
-    sim = Simulation(bed, contact=contact, container=Container.from_alpha(WIDTH, A0, ALPHA, G), dt=dt, **kw)
+    box = Container(WIDTH) if still else Container.from_alpha(WIDTH, A0, ALPHA, G)
+    sim = Simulation(bed, contact=contact, container=box, dt=dt, **kw)
     chunk = nper // 20  # as a run samples its time series
     sim.advance(chunk)  # compile (cached) and warm up
+    rebuilds, contacts, chunks = 0, 0, 0
     t0 = time.perf_counter()
     done = 0
     while done < steps:
-        sim.advance(chunk)
+        st = sim.advance(chunk)
         done += chunk
-    return (time.perf_counter() - t0) / done * 1e6
+        if stats is not None:
+            rebuilds += getattr(st, "rebuilds", 0)
+            contacts += getattr(st, "contacts", 0)
+            chunks += 1
+    us = (time.perf_counter() - t0) / done * 1e6
+    if stats is not None:
+        stats["rebuilds_per_1000"] = 1000.0 * rebuilds / done
+        stats["contacts"] = contacts / max(chunks, 1)
+    return us
 
 
 def _worker(argv) -> int:
@@ -221,16 +239,30 @@ def main(argv=None) -> int:
         ]
         for _, cm, d in cases:
             time_vibrobed(bed, cm, 2000, diameters=d)
-        runs = {c[0]: [] for c in cases}
-        for _ in range(a.repeats):
-            for label, cm, d in cases:
-                runs[label].append(time_vibrobed(bed, cm, a.steps, diameters=d))
-        base = med(runs["linear, generic (diameters given)"])
-        print("\n## 3. Cost of friction history and rotation (vibrobed Gear-5, paper bed settled with the paper's law)")
-        print(f"{'case':>36} {'us/step':>9} {'ns/particle-step':>17} {'vs generic linear':>18} {'extra ns/particle-step':>23}")
-        for label, us in runs.items():
-            m = med(us)
-            print(f"{label:>36} {m:9.3f} {m * 1e3 / n:17.2f} {m / base:17.2f}x {(m - base) * 1e3 / n:23.2f}")
+        for still in (True, False):
+            runs = {c[0]: [] for c in cases}
+            st = {c[0]: {} for c in cases}
+            for _ in range(a.repeats):
+                for label, cm, d in cases:
+                    runs[label].append(time_vibrobed(bed, cm, a.steps, diameters=d, still=still, stats=st[label]))
+            base = med(runs["linear, generic (diameters given)"])
+            what = ("the settled bed at rest (container still: the same contacts for every case, no list rebuilds)"
+                    if still else "shaken at α = 2 (the dynamics, and with them contacts and rebuilds, differ per case)")
+            print(f"\n## 3{'a' if still else 'b'}. Cost of friction history and rotation (vibrobed Gear-5, paper bed): {what}")
+            print(f"{'case':>36} {'us/step':>9} {'ns/particle-step':>17} {'vs generic linear':>18} "
+                  f"{'extra ns/particle-step':>23} {'contacts':>9} {'rebuilds/1000 steps':>20}")
+            for label, us in runs.items():
+                m = med(us)
+                print(f"{label:>36} {m:9.3f} {m * 1e3 / n:17.2f} {m / base:17.2f}x {(m - base) * 1e3 / n:23.2f} "
+                      f"{st[label]['contacts']:9.1f} {st[label]['rebuilds_per_1000']:20.2f}")
+            m = {k: med(v) for k, v in runs.items()}
+            for what_, x, y in (("friction, vs the paper path", "linear + friction", "linear, paper path"),
+                                ("rotation, with friction on", "linear + friction + rotation", "linear + friction"),
+                                ("friction history, with rotation on", "linear + friction + rotation", "linear + rotation"),
+                                ("friction + rotation, vs the paper path", "linear + friction + rotation",
+                                 "linear, paper path")):
+                print(f"   cost of {what_:>40}: {(m[x] - m[y]) * 1e3 / n:6.2f} ns/particle-step ({m[x] / m[y]:.2f}x)")
+            sys.stdout.flush()
     return 0
 
 

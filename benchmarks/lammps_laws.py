@@ -89,11 +89,11 @@ def contact_model(name: str, t_c: float) -> ContactModel:
         restitution=EPS, contact_time=t_c)
 
 
-def shaking_dt(t_c: float) -> tuple[float, int]:
-    """dt ≈ t_c/50, rounded so a period is a whole number of steps (a multiple of 20)."""
+def shaking_dt(t_c: float, fraction: float = 50.0) -> tuple[float, int]:
+    """dt ≈ t_c/fraction, rounded so a period is a whole number of steps (a multiple of 20)."""
     omega = math.sqrt(ALPHA * G / A0)
     period = 2 * math.pi / omega
-    n = 20 * math.ceil(period / (t_c / 50) / 20)
+    n = 20 * math.ceil(period / (t_c / fraction) / 20)
     return period / n, n
 
 
@@ -358,6 +358,39 @@ def section_twobody(t_c: float = 0.1) -> None:
             row(name, "roll", 1.0, "v_end/v0", 2.0 / 3.0, a["v_over_v0"], b["v_over_v0"])
 
 
+# --- neighbour-list invariance (vibrobed alone) ------------------------------------------------------
+
+def section_skin(t_c: float = 0.1, steps: int = 400) -> None:
+    """The same bed with two Verlet-list skins (0.1 and 0.2 mm) must follow the same trajectory
+    up to round-off: the skin only changes when the list is rebuilt (and the order in which
+    the pair forces are summed). A contact's history must survive the rebuilds."""
+    print(f"\n## Neighbour-list invariance (vibrobed, Gear-5): skins 0.1 and 0.2 mm, the seed-1 settled bed "
+          f"shaken at α = {ALPHA}, t_c = {t_c} cs, {steps} steps")
+    print(f"{'model':>16} {'first rebuild (step)':>21} {'max|Δx| before it':>18} {'max|Δx| just after':>19} "
+          f"{'max|Δω| just after':>19} {'max|Δx| at the end':>19}")
+    dt, _ = shaking_dt(t_c)
+    for name in ("linear", "hertz") + tuple(MODELS)[1:] + ("linear+fric", "linear+rot"):
+        if name in MODELS:
+            cm = contact_model(name, t_c)
+        else:
+            law = name.split("+")[0]
+            cm = ContactModel(law=law, restitution=EPS, contact_time=t_c, friction=MU if "fric" in name else None,
+                              rotation="rot" in name)
+        bed = settled_bed("linear+fric+rot", t_c, 1)
+        sims = [Simulation(bed, contact=cm, container=Container.from_alpha(WIDTH, A0, ALPHA, G), dt=dt, skin=sk)
+                for sk in (0.1, 0.2)]
+        first, before, after, w_after = None, 0.0, 0.0, 0.0
+        for step in range(1, steps + 1):
+            dx = float(np.abs(sims[0].positions - sims[1].positions).max())
+            st = [s.advance(1) for s in sims]
+            if first is None and (st[0].rebuilds or st[1].rebuilds):
+                first, before = step, dx
+                after = float(np.abs(sims[0].positions - sims[1].positions).max())
+                w_after = float(np.abs(sims[0].angular_velocities - sims[1].angular_velocities).max())
+        end = float(np.abs(sims[0].positions - sims[1].positions).max())
+        print(f"{name:>16} {first if first else '-':>21} {before:18.2e} {after:19.2e} {w_after:19.2e} {end:19.2e}")
+
+
 # --- the beds ----------------------------------------------------------------------------------------
 
 def settled_bed(name: str, t_c: float, seed: int) -> np.ndarray:
@@ -368,11 +401,12 @@ def settled_bed(name: str, t_c: float, seed: int) -> np.ndarray:
     return sim.positions
 
 
-def shake(code: str, name: str, t_c: float, positions, transient: int, periods: int, integrator: str = "gear5") -> dict:
+def shake(code: str, name: str, t_c: float, positions, transient: int, periods: int, integrator: str = "gear5",
+          dt_fraction: float = 50.0) -> dict:
     """Shake the bed from ``positions`` at rest (relative to the container) with α = 2;
     sample 20 times a period (h_cm, ⟨v²⟩) and at phase 0 (the flux field J, cells of d0)."""
     cm = contact_model(name, t_c)
-    dt, nper = shaking_dt(t_c)
+    dt, nper = shaking_dt(t_c, dt_fraction)
     chunk = nper // 20
     if code == "vibrobed":
         body = Simulation(positions, contact=cm, container=Container.from_alpha(WIDTH, A0, ALPHA, G), dt=dt,
@@ -404,43 +438,49 @@ def _mse(xs):
     return m, se
 
 
-def section_beds(names, tcs, seeds, transient, periods, integrator="gear5") -> None:
+def section_beds(names, tcs, seeds, transient, periods, integrator="gear5", dt_fraction=50.0,
+                 codes=("vibrobed", "lammps")) -> None:
     print(f"\n## Beds: N = {N_GRAINS}, L = 13 d0, α = {ALPHA}, ε = {EPS}, A0 = {A0} mm; vibrobed's settled bed "
           f"(seeds {','.join(map(str, seeds))}) shaken from rest by both codes;")
     print(f"   {transient} periods discarded, then {periods} measured (J: phase-0 samples, cells of d0, container frame; "
-          f"h_cm, v0: 20 samples a period); vibrobed {integrator}, LAMMPS velocity Verlet, same dt")
+          f"h_cm, v0: 20 samples a period); vibrobed {integrator}, LAMMPS velocity Verlet, same dt = t_c/{dt_fraction:g}"
+          + ("" if "lammps" in codes else "; vibrobed only"))
     print(f"   mean ± s.e. over seeds; z = (LAMMPS − vibrobed)/sqrt(se_v² + se_L²)")
     print(f"{'model':>16} {'t_c':>7} {'dt':>9} {'obs':>5} {'vibrobed':>17} {'LAMMPS':>17} {'z':>6}   per-seed vibrobed | LAMMPS")
     for name in names:
         for t_c in tcs:
             res = {"vibrobed": [], "lammps": []}
+            if "lammps" not in codes:  # vibrobed alone (a time-step study): the LAMMPS column repeats it
+                res = {"vibrobed": []}
             for seed in seeds:
                 bed = settled_bed(name, t_c, seed)
                 for code in res:
-                    res[code].append(shake(code, name, t_c, bed, transient, periods, integrator))
+                    res[code].append(shake(code, name, t_c, bed, transient, periods, integrator, dt_fraction))
             dt = res["vibrobed"][0]["dt"]
             for obs in ("J", "h_cm", "v0"):
                 a = [r[obs] for r in res["vibrobed"]]
-                b = [r[obs] for r in res["lammps"]]
+                b = [r[obs] for r in res.get("lammps", res["vibrobed"])]
                 (ma, sa), (mb, sb) = _mse(a), _mse(b)
                 z = (mb - ma) / math.hypot(sa, sb) if math.hypot(sa, sb) > 0 else float("nan")
                 per = " ".join(f"{x:.3g}" for x in a) + " | " + " ".join(f"{x:.3g}" for x in b)
                 print(f"{name:>16} {t_c:7.4g} {dt:9.3g} {obs:>5} {ma:8.4g} ± {sa:6.2g} {mb:8.4g} ± {sb:6.2g} {z:6.2f}   {per}")
             ua = statistics.median(r["us_per_step"] for r in res["vibrobed"])
-            ub = statistics.median(r["us_per_step"] for r in res["lammps"])
+            ub = statistics.median(r["us_per_step"] for r in res.get("lammps", res["vibrobed"]))
             print(f"{name:>16} {t_c:7.4g} {'':>9} {'us/st':>5} {ua:8.3g} {'':>8} {ub:8.3g}   (wall time incl. sampling)")
             sys.stdout.flush()
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", choices=("twobody", "beds"))
+    ap.add_argument("--only", choices=("twobody", "skin", "beds"))
     ap.add_argument("--models", default=",".join(MODELS))
     ap.add_argument("--tc", default="0.1,0.0316")
     ap.add_argument("--seeds", default="1,2,3")
     ap.add_argument("--transient", type=int, default=20)
     ap.add_argument("--periods", type=int, default=180)
     ap.add_argument("--integrator", default="gear5", help="vibrobed's integrator in the beds (gear5, verlet)")
+    ap.add_argument("--dt-fraction", type=float, default=50.0, help="dt = t_c/this in the beds (both codes)")
+    ap.add_argument("--codes", default="vibrobed,lammps", help="vibrobed alone: a time-step study, no LAMMPS")
     a = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     if not lammps_available():
@@ -451,9 +491,11 @@ def main(argv=None) -> int:
     print(f"# vibrobed {vibrobed.__version__} vs LAMMPS {lammps.__version__}, 1 core each")
     if a.only in (None, "twobody"):
         section_twobody()
+    if a.only in (None, "skin"):
+        section_skin()
     if a.only in (None, "beds"):
         section_beds(a.models.split(","), [float(x) for x in a.tc.split(",")], [int(s) for s in a.seeds.split(",")],
-                     a.transient, a.periods, a.integrator)
+                     a.transient, a.periods, a.integrator, a.dt_fraction, tuple(a.codes.split(",")))
     return 0
 
 
