@@ -43,7 +43,9 @@ Known differences that remain (not expressible in LAMMPS, or integrator-level):
 LAMMPS integrates by velocity Verlet, vibrobed (here) by Gear-5; LAMMPS rescales the
 tangential spring to keep its length when projecting it into the new tangent plane
 (in 2D the projection is a scalar, so nothing to rescale here); the tangential
-viscous law of LAMMPS is still capped at 1e4 |F_n| (never binding in practice).
+viscous law of LAMMPS is still capped at 1e4 |F_n| (never binding in practice);
+LAMMPS's pair torque uses the lever arm R − δ/2 (walls: R), vibrobed's R (the
+two-body spin after an oblique pair impact differs by ~1e-3 relative, walls agree).
 The shaking is a time-dependent gravity g(1 − α sin ωt) in the container frame in LAMMPS
 (vibrobed does the same: both integrate in the container frame).
 """
