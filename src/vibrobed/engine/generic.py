@@ -109,8 +109,9 @@ def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
             rep.grain = i
             rep.other = j
         r = math.sqrt(r2)
-        nx = dx / r
-        nz = dz / r
+        inv_r = 1.0 / r
+        nx = dx * inv_r
+        nz = dz * inv_r
         wx = (vx[i] - vx[j]) * vscale
         wz = (vz[i] - vz[j]) * vscale
         vn = wx * nx + wz * nz

@@ -216,7 +216,8 @@ def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool, rotation: 
                 alarm |= not within
             g[0, 0, i], g[1, 0, i], g[2, 0, i], g[3, 0, i], g[4, 0, i], g[5, 0, i] = x0, x1, x2, x3, x4, x5
             g[0, 1, i], g[1, 1, i], g[2, 1, i], g[3, 1, i], g[4, 1, i], g[5, 1, i] = z0, z1, z2, z3, z4, z5
-            if rotation:
+        if rotation:  # the angle in a loop of its own: in the one above it stops the vectoriser (3.6× slower)
+            for i in range(n):
                 a0, a1, a2, a3, a4, a5 = g[0, 2, i], g[1, 2, i], g[2, 2, i], g[3, 2, i], g[4, 2, i], g[5, 2, i]
                 if do_correct:
                     a0, a1, a2, a3, a4, a5 = _gear_correct(a0, a1, a2, a3, a4, a5, h2 * acc[2, i] - a2)
@@ -246,7 +247,6 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool, rotation: boo
         the dashpots in g[3], the field g_eff in ``acc``. Returns the alarm (as for the
         Gear sweep)."""
         n = g.shape[2]
-        nc = 3 if rotation else 2
         hdt = 0.5 * dt
         width = p.width
         half_skin2 = (0.5 * p.skin) ** 2
@@ -293,17 +293,18 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool, rotation: boo
                 g[2, 1, i] = az
             g[1, 0, i] = vx
             g[1, 1, i] = vz
-            for c in range(2, nc):  # the rotation angle
-                aa = acc[c, i] if do_kick else g[2, c, i]
-                w = _flush(g[1, c, i] + hdt * aa) if do_kick else g[1, c, i]
+        if rotation:  # the angle in a loop of its own, as for Gear (keeps the loop above vectorised)
+            for i in range(n):
+                aa = acc[2, i] if do_kick else g[2, 2, i]
+                w = _flush(g[1, 2, i] + hdt * aa) if do_kick else g[1, 2, i]
                 if do_drift:
                     w = w + hdt * aa
-                    g[0, c, i] += dt * w
-                    g[3, c, i] = w + hdt * aa
-                    acc[c, i] = 0.0
+                    g[0, 2, i] += dt * w
+                    g[3, 2, i] = w + hdt * aa
+                    acc[2, i] = 0.0
                 else:
-                    g[2, c, i] = aa
-                g[1, c, i] = w
+                    g[2, 2, i] = aa
+                g[1, 2, i] = w
         if do_obs:
             _add_sample(obs, n, sz, sv2, svx, svz, 1.0)
         return alarm
