@@ -74,6 +74,8 @@ def test_history_survives_rebuilds_and_state_bit_identically():
     assert np.count_nonzero(st["pair_hist"][0]) > 10  # sticking and sliding contacts hold a spring
     # a forced rebuild keeps every contact's spring (looked up by grain pair)
     before = {tuple(sorted(p)): h for p, h in zip(st["pairs"].T.tolist(), st["pair_hist"][0])}
+    v, w = np.abs(sim.velocities).max(), np.abs(sim.angular_velocities).max()
+    step_bound = 1.01 * (2 * np.sqrt(2) * v + 2 * w * 1.0) * sim.dt  # |v_t| <= |w_ij| + (|ω_i| + |ω_j|) R
     sim._invalidate_list()
     sim.advance(1)
     st1 = sim.get_state()
@@ -82,11 +84,11 @@ def test_history_survives_rebuilds_and_state_bit_identically():
         key = tuple(sorted(p))
         if h != 0.0:
             assert key in before and before[key] != 0.0  # no spring appears from nowhere in one step
-            # a resting bed: one step changes a spring by v_t dt, far less than its length;
-            # a sign flip (the list storing the pair the other way round) would not be small
-            assert abs(h - before[key]) < 1e-3 * abs(before[key]) + 1e-12, key
-            moved += 1
-    assert moved > 10
+            # one step changes a spring by |v_t| dt at most; a sign flip (the list storing the
+            # pair the other way round) would change it by twice its length
+            assert abs(h - before[key]) <= step_bound, key
+            moved += 1 if abs(before[key]) > 10 * step_bound else 0
+    assert moved > 10  # springs long enough that a flip would have shown
     # get_state/set_state: a twin continues bit-identically, through the shaking and its rebuilds
     sim.set_container(Container.from_alpha(WIDTH, 1.1, 2.0, 1.0))
     sim.advance(500)
