@@ -65,6 +65,8 @@ def cmd_sweep(args) -> int:
     status = ds["status"].values.ravel().tolist()
     ok = status.count("ok")
     print(f"wrote {out / 'sweep.nc'} and {out / 'sweep.csv'} ({ok} of {len(status)} runs finished)")
+    print(f"cost: {ds.attrs['core_hours']:.3g} core-hours over {ds.attrs['runs_timed']} runs, "
+          f"{100 * ds.attrs['preparation_share']:.0f} % of it in preparation (settling and taps)")
     if args.plot:
         from .plots import plot_sweep
 

@@ -255,7 +255,12 @@ def _cost(config: RunConfig) -> float:
 
 
 def gather(out: str | Path, spec: SweepSpec | None = None):
-    """Collect the finished runs of a sweep directory into ``sweep.nc`` and ``sweep.csv``."""
+    """Collect the finished runs of a sweep directory into ``sweep.nc`` and ``sweep.csv``.
+
+    The dataset's attributes also record the sweep's cost: ``core_hours`` (the finished runs'
+    wall times, each distinct run once, one core each) and ``preparation_share`` (the part of
+    it spent settling and tapping beds; runs that reuse a settled bed spend next to none).
+    """
     import xarray as xr
 
     out = Path(out)
@@ -268,6 +273,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
     status = np.full(shape, "missing", dtype=object)
     index = {d: {v: i for i, v in enumerate(spec.grid[d] if d != "seed" else spec.seeds)} for d in spec.dims}
     failed = []
+    cost: dict[str, tuple[float, float]] = {}  # run key -> (wall time, of which preparation) [s], each run once
     for coords, cfg in spec.points():
         idx = tuple(index[d][coords[d]] for d in spec.dims)
         rd = run_dir_for(runs, cfg)
@@ -278,6 +284,9 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
                 v = s.get(k)
                 data[k][idx] = np.nan if v is None or isinstance(v, str) else v
             status[idx] = "ok"
+            wall, prep = s.get("wall_time_s"), s.get("settle_wall_s")
+            if isinstance(wall, int | float) and isinstance(prep, int | float):
+                cost[cfg.key()] = (float(wall), float(prep))
         elif (rd / ERROR_FILE).exists():
             status[idx] = "failed"
             failed.append(f"{coords}: {json.loads((rd / ERROR_FILE).read_text())['error']}")
@@ -287,6 +296,9 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
     ds["status"] = (spec.dims, status.astype(str))
     from . import __version__
 
+    wall = sum(w for w, _ in cost.values())
+    ds.attrs.update(core_hours=wall / 3600.0, preparation_share=sum(p for _, p in cost.values()) / wall if wall > 0 else 0.0,
+                    runs_timed=len(cost))
     ds.attrs.update(sweep=json.dumps(spec.to_dict()), version=__version__, failed=json.dumps(failed),
                     base_config=RunConfig().replace(**spec.base).to_json() if spec.base else RunConfig().to_json())
     from .results import atomic_to_netcdf

@@ -125,6 +125,13 @@ def test_gathered_dataset_dims_coords_and_csv(cli_sweep):
     assert float(one["J"]) == pytest.approx(summary["J"])
     csv = (out / "sweep.csv").read_text().splitlines()
     assert len(csv) == 1 + 8 and csv[0].startswith("contact_time,alpha,seed,")
+    # the cost: every run's wall time once, and its preparation part
+    sums = [json.loads((out / "runs" / k / "summary.json").read_text()) for k in set(ds["run_key"].values.ravel())]
+    wall = sum(s["wall_time_s"] for s in sums)
+    assert ds.attrs["core_hours"] == pytest.approx(wall / 3600) and ds.attrs["runs_timed"] == 8
+    assert ds.attrs["preparation_share"] == pytest.approx(sum(s["settle_wall_s"] for s in sums) / wall)
+    assert 0 < ds.attrs["preparation_share"] < 1
+    assert "core-hours over 8 runs" in cli_sweep["stdout"]
 
 
 def test_plot_cli_writes_the_sweeps_figure(cli_sweep, capsys):
