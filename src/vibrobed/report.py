@@ -259,7 +259,7 @@ def claim2(ds) -> Verdict:
         notes.append("the grid has no small t_c (< 0.1 cs) to test the second half of the claim")
     return Verdict(2, combine(parts.values()), RULE2,
                    ["t_c [cs]", "role", "baseline J (smallest α)", "onset α_c", "onset lies in", "verdict"], rows, notes,
-                   parts, data={"onsets": onsets})
+                   parts, data={"onsets": onsets, "min_rise": min_rise})
 
 
 # -- claim 3 ---------------------------------------------------------------------------
@@ -583,7 +583,49 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         for name, claims in FIGURE_CLAIMS.items():
             if v.claim == claims[0] and (out / name / f"{name}.png").exists():
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
+        if v.claim == 2 and "min_rise" in v.data:
+            b += _onset_blocks(out, v.data["min_rise"])
     return b
+
+
+def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
+    """Onsets with bootstrap intervals (:mod:`vibrobed.onsets`); beside claim 2's verdict, which they do not change."""
+    from .onsets import LEVEL, N_BOOT, bisection_alpha, grid_bracket, onset_table, plot_onsets
+
+    ds = _sweep(out, "fig1")
+    if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
+        return []
+    table = onset_table(ds, min_rise)
+    alphas = sorted(ds["alpha"].values.tolist())
+    rows = []
+    for tc, o in table.items():
+        nxt, br = bisection_alpha(alphas, o), grid_bracket(alphas, o)
+        rows.append([f"{tc:g}", "none in the grid" if o.value is None else f"{o.value:.3g}", o._interval(),
+                     "—" if br is None else f"({br[0]:g}, {br[1]:g}]", str(o.n_seeds),
+                     f"{100 * o.no_onset_fraction:.0f} %", "—" if nxt is None else f"{nxt:.3g}"])
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.6, 4.0))
+    plot_onsets(table, ax=ax, alphas=alphas)
+    fig.tight_layout()
+    fig.savefig(out / "fig1" / "onsets.png", dpi=120)
+    plt.close(fig)
+    return [
+        ("h2", "Onsets with uncertainty"),
+        ("p", f"α_c is where the seed-mean J(α) first rises through the baseline (smallest α) + {_fmt(min_rise)} "
+              f"cells/sample (claim 2's minimum rise), interpolated linearly between grid points; its "
+              f"{100 * LEVEL:.0f} % interval is the percentile interval of {N_BOOT} bootstrap resamples of the seeds "
+              f"(the same seeds at every α). Rule fixed in `vibrobed.onsets`; it informs, and does not change, claim "
+              f"2's verdict. With 3 seeds a percentile interval is too narrow: on synthetic beds it covered the true "
+              f"crossing in about 60 % of studies (86 % with 8 seeds), so read these intervals as lower bounds on the "
+              f"uncertainty. Where J jumps between two grid points the seeds agree on the crossing and the interval is "
+              f"narrow, but the interpolation across the grid interval is then the larger uncertainty: the grid "
+              f"interval column (grey bars in the figure) bounds it. The last column is the α a refined grid should "
+              f"run next (the midpoint of that interval)."),
+        ("table", ["t_c [cs]", "α_c", f"{100 * LEVEL:.0f} % interval", "grid interval", "seeds", "resamples without onset",
+                   "next α (bisection)"], rows),
+        ("img", "fig1/onsets.png", "The onset curve α_c(t_c), with the bootstrap intervals of the table."),
+    ]
 
 
 def _md_cell(text: str) -> str:

@@ -206,7 +206,7 @@ def test_report_has_a_verdict_per_claim_and_inline_figures(tiny_report):
     for name in ("fig1", "fig2", "fig3", "fig4", "walls"):
         assert f"]({name}/{name}.png)" in md and (out / name / f"{name}.png").exists()
     html = (out / "REPORT.html").read_text()
-    assert html.count("data:image/png;base64,") == 5 and "<table>" in html
+    assert html.count("data:image/png;base64,") == 6 and "<table>" in html  # five figures and the onset curve
     verdicts = json.loads((out / "verdicts.json").read_text())
     assert sorted(verdicts) == [str(k) for k in range(1, 7)] and all(v["verdict"] in VERDICTS for v in verdicts.values())
 

@@ -1,0 +1,149 @@
+"""Onsets of convection α_c(t_c) with uncertainty: a bootstrap over seeds (SPEC §13).
+
+The rule, fixed before any data:
+
+* The baseline b is the seed-mean J at the smallest α of the grid; the threshold is
+  b + ``min_rise`` (the report uses ONSET_MIN_RISE × the largest mean J of Fig. 1, as the
+  rule of claim 2 does, and holds it fixed in every resample).
+* α_c is where the seed-mean J(α) first rises through the threshold, linearly interpolated
+  between the two grid points around the crossing; no crossing: the onset lies beyond the
+  grid (``None``). Interpolation across a coarse interval is biased where J(α) has a kink;
+  the interval says how uncertain the seeds make α_c, and refining the grid near it
+  (:func:`bisection_alpha`) removes the bias.
+* Uncertainty: the seeds are resampled with replacement (the same seeds at every α, since
+  a seed is one settled bed shaken at each α), ``n_boot`` = 2000 times with a fixed random
+  seed, and α_c recomputed; the 90 % interval is the 5th–95th percentile of those values.
+  Resamples without an onset count as +∞, so an interval may be open above ("> α_max").
+* Refinement: the next α to run is the midpoint of the grid interval that holds α_c
+  (:func:`bisection_alpha`), which halves the grid's contribution to the uncertainty.
+
+Everything is vectorised over the resamples (NumPy), so a table of onsets takes milliseconds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+N_BOOT = 2000
+LEVEL = 0.9
+BOOT_SEED = 20261214  # the resampling is reproducible
+
+
+@dataclass(frozen=True)
+class Onset:
+    """α_c with its bootstrap interval (``hi`` = inf when over 5 % of resamples had no onset)."""
+
+    value: float | None
+    lo: float
+    hi: float
+    n_seeds: int
+    no_onset_fraction: float
+
+    def text(self) -> str:
+        if self.value is None:
+            return f"none in the grid (90 % interval: {self._interval()})"
+        return f"{self.value:.3g} [{self._interval()}]"
+
+    def _interval(self) -> str:
+        hi = "∞" if not math.isfinite(self.hi) else f"{self.hi:.3g}"
+        lo = "∞" if not math.isfinite(self.lo) else f"{self.lo:.3g}"
+        return f"{lo}, {hi}"
+
+
+def crossing(alphas: np.ndarray, means: np.ndarray, threshold: np.ndarray) -> np.ndarray:
+    """First upward crossing of ``threshold`` by each row of ``means`` (rows: resamples), interpolated
+    linearly in α; inf where a row never crosses. ``means`` (B, nα), ``threshold`` (B,)."""
+    above = means > threshold[:, None]
+    above[:, 0] = False  # the baseline itself is not an onset
+    any_above = above.any(axis=1)
+    first = np.argmax(above, axis=1)
+    prev = np.maximum(first - 1, 0)
+    rows = np.arange(means.shape[0])
+    y0, y1 = means[rows, prev], means[rows, first]
+    a0, a1 = alphas[prev], alphas[first]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        f = np.where(y1 > y0, (threshold - y0) / (y1 - y0), 1.0)
+    a = a0 + np.clip(f, 0.0, 1.0) * (a1 - a0)
+    return np.where(any_above, a, np.inf)
+
+
+def onset_of(alphas, j, min_rise: float, n_boot: int = N_BOOT, level: float = LEVEL, seed: int = BOOT_SEED) -> Onset:
+    """α_c of one t_c from ``j`` (nα × n_seeds; NaN for missing runs), with its bootstrap interval."""
+    alphas = np.asarray(alphas, dtype=float)
+    j = np.asarray(j, dtype=float)
+    keep = np.isfinite(j).all(axis=0)  # seeds finished at every α (paired resampling)
+    j = j[:, keep]
+    n = j.shape[1]
+    if n == 0:
+        return Onset(None, math.nan, math.nan, 0, math.nan)
+    full = j.mean(axis=1)
+    value = float(crossing(alphas, full[None, :], np.array([full[0] + min_rise]))[0])
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, n, size=(n_boot, n))
+    means = j[:, idx].mean(axis=2).T  # (B, nα)
+    boot = crossing(alphas, means, means[:, 0] + min_rise)
+    tail = (1.0 - level) / 2.0
+    b = np.sort(boot)  # order statistics (a resample without an onset is +inf and sorts last)
+    lo, hi = b[int(math.floor(tail * (n_boot - 1)))], b[int(math.ceil((1.0 - tail) * (n_boot - 1)))]
+    return Onset(value if math.isfinite(value) else None, float(lo), float(hi), n, float(np.mean(~np.isfinite(boot))))
+
+
+def onset_table(ds, min_rise: float, var: str = "J") -> dict[float, Onset]:
+    """α_c(t_c) for every t_c of a sweep with dims (contact_time, alpha, seed)."""
+    out = {}
+    for tc in sorted(ds["contact_time"].values.tolist(), reverse=True):
+        da = ds[var].sel(contact_time=tc).sortby("alpha").transpose("alpha", "seed")
+        out[float(tc)] = onset_of(da["alpha"].values, da.values, min_rise)
+    return out
+
+
+def grid_bracket(alphas, onset: Onset) -> tuple[float, float] | None:
+    """The grid interval (last α below, first α above the threshold) that holds α_c."""
+    if onset.value is None:
+        return None
+    a = np.sort(np.asarray(alphas, dtype=float))
+    i = int(np.searchsorted(a, onset.value))
+    if i == 0 or i >= len(a):
+        return None
+    return float(a[i - 1]), float(a[i])
+
+
+def bisection_alpha(alphas, onset: Onset) -> float | None:
+    """The α to run next: the midpoint of the grid interval that holds α_c (None without an onset)."""
+    br = grid_bracket(alphas, onset)
+    return None if br is None else 0.5 * (br[0] + br[1])
+
+
+def plot_onsets(table: dict[float, Onset], ax=None, alphas=None):
+    """The onset curve α_c(t_c) with its 90 % intervals (an open interval: an arrow up; no onset: a
+    triangle at the bottom of its interval) and, given the grid ``alphas``, the grid interval
+    that holds each α_c as a grey bar (the uncertainty the interpolation leaves). Returns the axes."""
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5.6, 4.0))
+    tcs = np.array(sorted(table))
+    for k, tc in enumerate(tcs):
+        o = table[tc]
+        br = grid_bracket(alphas, o) if alphas is not None else None
+        if br is not None:
+            ax.plot([tc, tc], br, color="0.75", lw=8, solid_capstyle="butt", zorder=0,
+                    label="grid interval holding α_c" if k == 0 else None)
+        top = o.hi if math.isfinite(o.hi) else None
+        if o.value is not None:
+            lo, hi = o.value - o.lo, (top - o.value) if top is not None else 0.0
+            ax.errorbar([tc], [o.value], yerr=[[max(lo, 0.0)], [max(hi, 0.0)]], fmt="o", color="C0", capsize=3,
+                        label="α_c, 90 % bootstrap interval" if k == 0 else None)
+        if top is None and math.isfinite(o.lo):
+            ax.annotate("", xy=(tc, o.lo + 0.6), xytext=(tc, o.lo), arrowprops={"arrowstyle": "->", "color": "C3"})
+        if o.value is None and math.isfinite(o.lo):
+            ax.plot([tc], [o.lo], "^", color="C3")
+    ax.set_xscale("log")
+    ax.set_xlabel("contact time t_c [cs]")
+    ax.set_ylabel("onset α_c (90 % interval)")
+    ax.set_title("Onset of convection: bootstrap over seeds", fontsize=10)
+    ax.legend(fontsize=8, loc="upper right")
+    return ax
