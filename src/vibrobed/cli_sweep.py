@@ -110,16 +110,28 @@ def cmd_plot(args) -> int:
     return 0
 
 
+def _int_or_text(text: str):
+    try:
+        n = int(text)
+    except ValueError:
+        return text
+    return n if n >= 3 else text
+
+
 def cmd_reproduce(args) -> int:
     import json
 
+    from .cli_errors import UsageError
     from .report import reproduce
 
     workers = _workers(args.workers) if args.workers is not None else None
     out = Path(args.out)
     mode = "quick" if args.quick else "full"
     print(f"reproducing the paper ({mode} parameters) into {out}", file=sys.stderr)
-    report = reproduce(out, quick=args.quick, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
+    if args.max_seeds is not None and (isinstance(args.max_seeds, str) or not args.settle):
+        raise UsageError(f"--max-seeds: takes a whole number of seeds >= 3, with --settle (got {args.max_seeds!r})")
+    report = reproduce(out, quick=args.quick, scheduler=args.scheduler, workers=workers, progress=not args.quiet,
+                       settle=args.settle, max_seeds=args.max_seeds or 12)
     print(f"wrote {report} and {report.with_suffix('.html')}")
     verdicts = json.loads((out / "verdicts.json").read_text())
     for k, v in verdicts.items():
@@ -151,4 +163,7 @@ def add_parsers(sub) -> None:
     r.add_argument("--quick", action="store_true", help="coarse smoke-test versions of the experiments")
     _add_executor_args(r)
     r.add_argument("--quiet", action="store_true", help="no progress bars")
+    r.add_argument("--settle", action="store_true",
+                   help="add seeds in rounds of 3 to the sweeps of undecided claims (group-sequential design)")
+    r.add_argument("--max-seeds", type=_int_or_text, default=None, help="with --settle: at most this many seeds (12)")
     r.set_defaults(func=cmd_reproduce)

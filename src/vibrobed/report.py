@@ -27,6 +27,7 @@ import os
 import platform
 import sys
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -90,8 +91,33 @@ class Comparison:
         return f"Δ = {self.diff:.3g} ± {self.se:.2g} ({ztxt} s.e.; needs > {self.k:g})"
 
 
+_MARGINS: dict[float, float] = {}  # nominal k → the margin in force (the settled reproduction widens them)
+_SYMMETRIC = [False]  # True: "not reproduced" also needs the margin (a − b < −k·se), not just the wrong sign
+
+
+@contextmanager
+def margins(mapping: dict[float, float], symmetric: bool = True):
+    """Judge with other margins: each nominal k of the rules (K, K_SCAN) → the margin to use
+    (:mod:`vibrobed.sequential` gives them per look), and with ``symmetric`` a comparison whose
+    sign is wrong is "not reproduced" only beyond the margin (else ambiguous). The fixed rule
+    calls any wrong sign "not reproduced"; in a sequential design that would end a claim on a
+    fluctuation of 3 seeds, so the settled reproduction judges both directions alike."""
+    old, old_sym = dict(_MARGINS), _SYMMETRIC[0]
+    _MARGINS.clear()
+    _MARGINS.update(mapping)
+    _SYMMETRIC[0] = symmetric
+    try:
+        yield
+    finally:
+        _MARGINS.clear()
+        _MARGINS.update(old)
+        _SYMMETRIC[0] = old_sym
+
+
 def greater(a: Stat, b: Stat, k: float = K) -> Comparison:
-    """Is ``a`` > ``b``? Reproduced if a − b > k·sqrt(se_a² + se_b²); ambiguous if only the sign is right."""
+    """Is ``a`` > ``b``? Reproduced if a − b > k·sqrt(se_a² + se_b²); ambiguous if only the sign is right.
+    ``k`` is the rule's nominal margin; inside :func:`margins` the margin mapped to it is used."""
+    k = _MARGINS.get(k, k)
     if not (math.isfinite(a.mean) and math.isfinite(b.mean)):
         return Comparison(math.nan, math.nan, k, AMBIGUOUS, "a value is missing")
     diff = a.mean - b.mean
@@ -102,6 +128,8 @@ def greater(a: Stat, b: Stat, k: float = K) -> Comparison:
         return Comparison(diff, se, k, AMBIGUOUS if diff > 0 else NOT_REPRODUCED, "fewer than 2 seeds: no error bar")
     if diff > k * se:
         return Comparison(diff, se, k, REPRODUCED)
+    if _SYMMETRIC[0]:
+        return Comparison(diff, se, k, NOT_REPRODUCED if diff < -k * se else AMBIGUOUS)
     return Comparison(diff, se, k, AMBIGUOUS if diff > 0 else NOT_REPRODUCED)
 
 
@@ -536,10 +564,14 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
     if mode != "full":
         b.append(("p", f"**Parameters: {mode}.** These are not the paper's full runs (fewer points, periods or grains); "
                        "the verdicts below are smoke tests of the pipeline, not a reproduction."))
+    settled = meta.get("settle")
     b.append(("h2", "Verdicts"))
-    b.append(("table", ["claim (SPEC §9)", "verdict", "parts"],
-              [[f"{v.claim}. {v.text}", f"**{v.verdict}**", "; ".join(f"{k}: {p}" for k, p in v.parts.items())]
-               for v in verdicts]))
+    if settled:
+        b += settled_blocks(settled, verdicts)
+    else:
+        b.append(("table", ["claim (SPEC §9)", "verdict", "parts"],
+                  [[f"{v.claim}. {v.text}", f"**{v.verdict}**", "; ".join(f"{k}: {p}" for k, p in v.parts.items())]
+                   for v in verdicts]))
     b.append(("h2", "Run"))
     info = meta.get("machine", {})
     b.append(("ul", [
@@ -628,6 +660,26 @@ def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
     ]
 
 
+def settled_blocks(settled: dict, verdicts: list[Verdict]) -> list[tuple]:
+    """The settled reproduction's verdicts (:mod:`vibrobed.settle`), with the fixed-margin ones beside."""
+    fixed = {str(v.claim): v for v in verdicts}
+    rows = []
+    for c, st in settled["claims"].items():
+        v = fixed[c]
+        rows.append([f"{c}. {v.text}", f"**{st['verdict']}**", st["note"], str(st["seeds"]),
+                     f"{v.verdict} (3-seed rule on all seeds)"])
+    seeds = "; ".join(f"{name}: {lo}–{hi} finished seeds per point" if lo != hi else f"{name}: {lo} per point"
+                      for name, (lo, hi) in settled["seeds_per_point"].items())
+    return [
+        ("p", settled["design"]),
+        ("table", ["claim (SPEC §9)", "settled verdict", "decided", "seeds", "fixed-margin rule"], rows),
+        ("p", f"Seeds: {seeds}. Every point's count is in `settle.json`. The fixed-margin rule (k = {K:g} or "
+              f"{K_SCAN:g} s.e. whatever the number of seeds) is kept beside the settled verdict: applied after "
+              f"repeated looks it would overstate the evidence, which is why the settled verdict uses the widened "
+              f"margins of the design."),
+    ]
+
+
 def _md_cell(text: str) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -693,8 +745,12 @@ def write_report(out: str | Path, meta: dict[str, Any] | None = None) -> Path:
     markdown = render_markdown(build_blocks(out, verdicts, meta))
     atomic_write_text(out / "REPORT.md", markdown)
     atomic_write_text(out / "REPORT.html", render_html(markdown, out))
-    atomic_write_text(out / "verdicts.json", json.dumps(
-        {str(v.claim): {"claim": v.text, "verdict": v.verdict, "parts": v.parts} for v in verdicts}, indent=2) + "\n")
+    table = {str(v.claim): {"claim": v.text, "verdict": v.verdict, "parts": v.parts} for v in verdicts}
+    for c, st in (meta.get("settle") or {}).get("claims", {}).items():
+        # the settled verdict leads; the fixed-margin rule's verdict on all seeds stays beside it
+        table[c] = {"claim": table[c]["claim"], "verdict": st["verdict"], "parts": st["parts"], "seeds": st["seeds"],
+                    "decided_at_look": st["look"], "verdict_fixed_margin": table[c]["verdict"]}
+    atomic_write_text(out / "verdicts.json", json.dumps(table, indent=2) + "\n")
     return out / "REPORT.md"
 
 
@@ -718,12 +774,15 @@ def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 4, transie
 
 
 def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: str | None = None,
-              workers: int | None = None, *, specs=None, progress: bool = True, mode: str | None = None) -> Path:
+              workers: int | None = None, *, specs=None, progress: bool = True, mode: str | None = None,
+              settle: bool = False, max_seeds: int = 12) -> Path:
     """Run fig1, fig2, fig3, fig4 and walls into ``out/<name>/`` (shared runs in ``out/runs``), plot, report.
 
     ``specs``: replace the experiments (a dict name → SweepSpec, or a list of SweepSpecs);
     claims are judged from the sweeps named fig1 … walls. Finished runs are reused, so an
-    interrupted reproduction resumes. Returns the path of ``REPORT.md``.
+    interrupted reproduction resumes. With ``settle``, seeds are then added in rounds to the
+    sweeps of undecided claims, up to ``max_seeds`` (:mod:`vibrobed.settle`). Returns the path
+    of ``REPORT.md``.
     """
     from .experiments import NAMES, experiment
     from .plots import plot_sweep
@@ -752,6 +811,12 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         ds = gather(out / name, spec)
         total += int(ds["status"].size)
         failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
+    settled = None
+    if settle:
+        from .settle import settle as settle_rounds
+
+        settled = settle_rounds(out, specs, max_seeds=max_seeds, scheduler=scheduler, workers=workers, progress=progress)
+        computed[0] += settled["computed"]
     for name in specs:
         plot_sweep(out / name)
     wall = time.perf_counter() - t0
@@ -769,6 +834,8 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         "run_seconds": run_seconds, "scheduler": scheduler, "workers": workers, "failed": failed,
         "machine": machine_info(), "command": f"vibrobed {argv}" if argv else "vibrobed.report.reproduce(...)",
     }
+    if settled is not None:
+        meta["settle"] = settled
     from .results import atomic_write_text
 
     atomic_write_text(out / META_FILE, json.dumps(meta, indent=2) + "\n")

@@ -17,6 +17,10 @@ design, fixed before any data:
   margin c_n = t⁻¹(1 − α′; 2n − 2) at look n: wide at 3 seeds, narrower later.
 * α′ is calibrated by simulation (normal seed-to-seed scatter, 200 000 null studies, a
   fixed random seed; the Monte Carlo error of the rate it gives is :func:`boundary_error`).
+* Both directions alike: "not reproduced" needs the margin too (z < −c), not just the
+  wrong sign as in the fixed rule, or a fluctuation of the first 3 seeds would end a claim.
+  (Rules that decide by a threshold on a value, not by a comparison — claim 2's onset
+  positions, claim 4's fractions — keep their thresholds.)
 * A claim decided at a look (reproduced or not reproduced) stops; one still ambiguous at
   the last look is reported as undecided within ``max_seeds``.
 
