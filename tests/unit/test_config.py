@@ -62,3 +62,15 @@ def test_warnings_for_dubious_but_legal_settings():
     w = warnings_for(RunConfig(dt_fraction=10, contact_time=2.0, periods=5))
     assert len(w) == 3
     assert any("dt_fraction" in x for x in w) and any("overlap" in x for x in w) and any("periods" in x for x in w)
+
+
+def test_tangential_resolution_warning_for_rotation_and_friction():
+    from vibrobed.config import tangential_rate, warnings_for
+
+    assert tangential_rate(RunConfig()) is None  # the paper's model: nothing to warn about
+    c = RunConfig(friction_coefficient=0.5, rotation=True)
+    # slip on a side wall: m/3 m_t, γ = 20 D_t m, K_t = 2/7 K m → overdamped, fastest rate 5.56 / t_c
+    assert tangential_rate(c) * c.contact_time == pytest.approx(5.56, rel=1e-3)
+    assert any("use dt_fraction >= 112" in w for w in warnings_for(c))
+    assert not any("tangential slip" in w for w in warnings_for(c.replace(dt_fraction=200.0)))
+    assert not any("tangential slip" in w for w in warnings_for(RunConfig(friction_coefficient=0.5)))  # no rotation: 1.19/t_c
