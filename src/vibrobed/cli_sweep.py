@@ -37,10 +37,10 @@ def _add_executor_args(p) -> None:
 def spec_for(what: str, quick: bool = False):
     """The sweep spec named by WHAT: an experiment name or a TOML grid file."""
     from .cli_errors import UsageError
-    from .experiments import NAMES, experiment
+    from .experiments import BEYOND, NAMES, experiment
     from .sweep import read_grid_file
 
-    if what in NAMES:
+    if what in NAMES + BEYOND:
         return experiment(what, quick)
     p = Path(what)
     if p.suffix == ".toml" or p.exists():
@@ -59,7 +59,7 @@ def cmd_sweep(args) -> int:
     spec = spec_for(args.what, args.quick)
     out = Path(args.out)
     points = list(spec.points())  # every point is checked (ranges, periods, step budget) before the first run
-    print(f"sweep {spec.name!r}: {len(points)} runs ({' × '.join(f'{len(v)} {k}' for k, v in spec.grid.items())} × "
+    print(f"sweep {spec.name!r}: {len(points)} runs ({' × '.join(f'{len(spec.axis(d))} {d}' for d in spec.dims[:-1])} × "
           f"{len(spec.seeds)} seeds) into {out}; {_budget_line([cfg for _, cfg in points])}", file=sys.stderr)
     ds = run_sweep(spec, out, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
     status = ds["status"].values.ravel().tolist()

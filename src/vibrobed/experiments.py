@@ -23,6 +23,21 @@ FULL = dict(periods=180, transient=20)
 QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
+BEYOND = ("models",)  # experiments beyond the paper (not part of ``reproduce``'s five)
+REALISTIC_TC = 0.001  # t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic (SPEC §13)
+MODELS_CONTACT_TIMES = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
+# The five contact models of the paper's open question (SPEC §11). Friction with rotation uses
+# dt = t_c/200: at t_c/50 the tangential slip at the 20× side walls is not resolved (Hertz with
+# friction and rotation gave J 25 % low against LAMMPS there; see docs/contact-laws.md).
+MODELS = {
+    "linear": {"contact_law": "linear"},
+    "linear+friction+rotation": {"contact_law": "linear", "friction_coefficient": 0.5, "rotation": True,
+                                 "dt_fraction": 200.0},
+    "hertz": {"contact_law": "hertz"},
+    "hertz+friction+rotation": {"contact_law": "hertz", "friction_coefficient": 0.5, "rotation": True,
+                                "dt_fraction": 200.0},
+    "walton_braun": {"contact_law": "walton_braun"},
+}
 
 
 def experiment(name: str, quick: bool = False) -> SweepSpec:
@@ -42,4 +57,8 @@ def experiment(name: str, quick: bool = False) -> SweepSpec:
     if name == "walls":
         return SweepSpec("walls", {**base, "alpha": 2.0}, {"wall_factor": WALL_FACTORS, "contact_time": FIG3_CONTACT_TIMES},
                          seeds, figure="walls")
-    raise ConfigError(f"sweep: unknown experiment {name!r} (known: {', '.join(NAMES)}, or a TOML grid file)")
+    if name == "models":
+        tcs = [REALISTIC_TC, 0.01, 0.1] if quick else MODELS_CONTACT_TIMES
+        return SweepSpec("models", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="models",
+                         variants=MODELS)
+    raise ConfigError(f"sweep: unknown experiment {name!r} (known: {', '.join(NAMES + BEYOND)}, or a TOML grid file)")

@@ -30,7 +30,7 @@ import numpy as np
 
 from .stats import Stat, seed_stats, stat_of  # noqa: F401  (Stat: re-exported, older code imports it from here)
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls", "models")
 DPI = 150
 # the paper's markers for the contact times of Fig. 1
 TC_MARKERS = {0.141: "^", 0.1: "x", 0.0316: "o", 0.00316: "s"}
@@ -598,6 +598,32 @@ def overview(source, ax=None, var: str = "J"):
     return ax
 
 
+def models(source, axes=None):
+    """The experiment ``models``: J and σ versus t_c at α = 2, one line per contact model."""
+    data = load(source)
+    axes = _axes(axes, 2, (11.0, 4.3))
+    ds = data.ds
+    for i, label in enumerate(ds["variant"].values.tolist()):
+        sub = ds.sel(variant=label)
+        for ax, var in zip(axes, ("J", "sigma")):
+            _errorbar_with_seeds(ax, sub["contact_time"].values, sub[var], marker="osD^v"[i % 5], color=f"C{i}",
+                                 label=label, xlog=True, offset=1.0 + 0.03 * (i - 2))
+    tcs = sorted(float(t) for t in ds["contact_time"].values)
+    for ax, lab in zip(axes, ("convection strength J [cells/sample]", "detachment ratio σ")):
+        ax.set_xscale("log")
+        _plain_log(ax.xaxis)
+        if len(tcs) <= 6:  # few points: label the grid values themselves
+            ax.set_xticks(tcs, [f"{t:.3g}" for t in tcs])
+        ax.set_xlabel("contact time t_c [cs]")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3, which="both")
+    axes[1].set_yscale("log")
+    axes[0].legend(fontsize=8)
+    axes[0].set_title("J versus t_c at α = 2, per contact model", fontsize=9.5, loc="left")
+    axes[1].set_title("σ versus t_c", fontsize=9.5, loc="left")
+    return axes
+
+
 def figure_name(data: SweepData) -> str:
     """The figure that fits a sweep: its spec's ``figure``, else guessed from the grid's dims."""
     if data.spec is not None and data.spec.figure in FIGURES:
@@ -617,7 +643,8 @@ def plot_sweep(directory: str | Path) -> list[Path]:
     d = Path(directory)
     data = load(d)
     name = figure_name(data)
-    draw = {"fig1": fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "sweep": overview}[name]
+    draw = {"fig1": fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
+            "sweep": overview}[name]
     drawn = draw(data)
     ax0 = drawn[0] if isinstance(drawn, list) else drawn
     return save(ax0.figure, d / name)

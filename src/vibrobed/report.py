@@ -617,6 +617,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
         if v.claim == 2 and "min_rise" in v.data:
             b += _onset_blocks(out, v.data["min_rise"])
+    b += beyond_blocks(out)
     return b
 
 
@@ -658,6 +659,35 @@ def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
                    "next α (bisection)"], rows),
         ("img", "fig1/onsets.png", "The onset curve α_c(t_c), with the bootstrap intervals of the table."),
     ]
+
+
+BEYOND_RULE = ("Each contact model of the experiment `models` (α = 2, the t_c of Fig. 4 and the realistic 0.001 cs) is "
+               "judged by the rules of claims 3 and 5 exactly as stated above for the paper's model, fixed before its "
+               "data: does J still fall with t_c, and does its rise still coincide with σ dropping below about 1?")
+
+
+def beyond_blocks(out: Path) -> list[tuple]:
+    """"Beyond the paper": the verdicts of claims 3 and 5 per contact model (SPEC §11), or "not yet run"."""
+    from .experiments import MODELS
+
+    b: list[tuple] = [("h2", "Beyond the paper: other contact laws"), ("p", "**Rule.** " + BEYOND_RULE)]
+    ds = _sweep(out, "models")
+    rows = []
+    for label in MODELS:
+        if ds is None or "variant" not in ds.dims or label not in ds["variant"].values.tolist():
+            rows.append([label, "not yet run", "not yet run", "—"])
+            continue
+        sub = ds.sel(variant=label)
+        v3, v5 = claim3(sub), claim5(sub)
+        n = int((sub["status"] == "ok").sum("seed").min())
+        rows.append([label, f"**{v3.verdict}**", f"**{v5.verdict}**", str(n)])
+    b.append(("table", ["contact model", "claim 3: J falls with t_c", "claim 5: rise where σ ≈ 1, σ ≫ 1 at small t_c",
+                        "seeds per point (least)"], rows))
+    b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run."))
+    if ds is not None and (out / "models" / "models.png").exists():
+        b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
+                                              "(mean ± s.e. over seeds; single seeds faint)."))
+    return b
 
 
 def settled_blocks(settled: dict, verdicts: list[Verdict]) -> list[tuple]:
@@ -770,7 +800,15 @@ def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 4, transie
         "fig3": SweepSpec("fig3", a2, {"contact_time": [0.222, 0.1]}, seeds, figure="fig3"),
         "fig4": SweepSpec("fig4", a2, {"contact_time": [0.0316, 0.1, 0.222]}, seeds, figure="fig4"),
         "walls": SweepSpec("walls", a2, {"wall_factor": [20.0, 1.0], "contact_time": [0.222, 0.1]}, seeds, figure="walls"),
+        "models": SweepSpec("models", a2, {"contact_time": [0.0316, 0.1, 0.222]}, seeds, figure="models",
+                            variants=_tiny_models()),
     }
+
+
+def _tiny_models() -> dict:
+    from .experiments import MODELS
+
+    return {k: {**v, "dt_fraction": min(v.get("dt_fraction", 50.0), 100.0)} for k, v in MODELS.items()}
 
 
 def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: str | None = None,

@@ -45,16 +45,23 @@ NUMERIC_KEYS = (
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """What to run: ``base`` settings, ``grid`` {field: [values]}, and ``seeds``."""
+    """What to run: ``base`` settings, ``grid`` {field: [values]}, and ``seeds``.
+
+    ``variants`` (optional): named bundles of settings {label: {field: value}}, a first
+    dimension ``variant`` of the sweep, for combinations that are not a product of fields
+    (the contact models of the experiment ``models``).
+    """
 
     name: str
     base: dict[str, Any] = field(default_factory=dict)
     grid: dict[str, list] = field(default_factory=dict)
     seeds: tuple[int, ...] = (0, 1, 2)
     figure: str = ""  # which figure ``vibrobed plot`` draws from it
+    variants: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for k in list(self.base) + list(self.grid):
+        bundled = [k for v in self.variants.values() for k in v]
+        for k in list(self.base) + list(self.grid) + bundled:
             if k not in FIELDS or k == "seed":
                 raise ConfigError(f"{k}: unknown or not sweepable setting in sweep {self.name!r}")
         for k, v in self.grid.items():
@@ -68,23 +75,37 @@ class SweepSpec:
 
     @property
     def dims(self) -> list[str]:
-        """The dimensions of the sweep dataset: the swept fields in grid order, then ``seed``."""
-        return list(self.grid) + ["seed"]
+        """The dimensions of the sweep dataset: ``variant`` (if any), the swept fields in grid order, ``seed``."""
+        return (["variant"] if self.variants else []) + list(self.grid) + ["seed"]
+
+    def axis(self, dim: str) -> list:
+        """The coordinate values along ``dim``."""
+        if dim == "seed":
+            return list(self.seeds)
+        if dim == "variant":
+            return list(self.variants)
+        return list(self.grid[dim])
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
         """(coordinates, config) for every point of the grid × seeds (a bad point raises ConfigError)."""
-        names = list(self.grid)
-        for values in itertools.product(*(self.grid[n] for n in names), self.seeds):
-            coords = dict(zip(names + ["seed"], values))
+        names = self.dims
+        for values in itertools.product(*(self.axis(n) for n in names)):
+            coords = dict(zip(names, values))
+            settings = {k: v for k, v in coords.items() if k != "variant"}
+            if "variant" in coords:
+                settings = {**self.variants[coords["variant"]], **settings}
             try:
-                config = from_mapping({**self.base, **coords})
+                config = from_mapping({**self.base, **settings})
             except ConfigError as exc:  # the field first, then which point
                 raise ConfigError(f"{exc} (sweep {self.name!r}, point {coords})") from None
             yield coords, config
 
     def to_dict(self) -> dict[str, Any]:
         """The spec as a JSON-able dict (as stored in ``sweep.json``)."""
-        return {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
+        d = {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
+        if self.variants:
+            d["variants"] = self.variants
+        return d
 
 
 def _expand(name: str, v) -> list:
@@ -267,11 +288,11 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
     if spec is None:
         spec = load_spec(out)
     runs = runs_dir_of(out)
-    shape = [len(spec.grid[k]) for k in spec.grid] + [len(spec.seeds)]
+    shape = [len(spec.axis(d)) for d in spec.dims]
     data = {k: np.full(shape, np.nan) for k in NUMERIC_KEYS}
     keys = np.full(shape, "", dtype=object)
     status = np.full(shape, "missing", dtype=object)
-    index = {d: {v: i for i, v in enumerate(spec.grid[d] if d != "seed" else spec.seeds)} for d in spec.dims}
+    index = {d: {v: i for i, v in enumerate(spec.axis(d))} for d in spec.dims}
     failed = []
     cost: dict[str, tuple[float, float]] = {}  # run key -> (wall time, of which preparation) [s], each run once
     for coords, cfg in spec.points():
@@ -290,7 +311,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
         elif (rd / ERROR_FILE).exists():
             status[idx] = "failed"
             failed.append(f"{coords}: {json.loads((rd / ERROR_FILE).read_text())['error']}")
-    coords = {d: list(spec.grid[d]) if d != "seed" else list(spec.seeds) for d in spec.dims}
+    coords = {d: spec.axis(d) for d in spec.dims}
     ds = xr.Dataset({k: (spec.dims, v) for k, v in data.items()}, coords=coords)
     ds["run_key"] = (spec.dims, keys.astype(str))
     ds["status"] = (spec.dims, status.astype(str))
@@ -315,7 +336,8 @@ def load_spec(out: str | Path) -> SweepSpec:
     if not p.exists():
         raise FileNotFoundError(f"{out} holds no sweep ({SWEEP_FILE} missing)")
     d = json.loads(p.read_text())
-    return SweepSpec(name=d["name"], base=d["base"], grid=d["grid"], seeds=tuple(d["seeds"]), figure=d.get("figure", ""))
+    return SweepSpec(name=d["name"], base=d["base"], grid=d["grid"], seeds=tuple(d["seeds"]), figure=d.get("figure", ""),
+                     variants=d.get("variants", {}))
 
 
 def load_sweep(out: str | Path):

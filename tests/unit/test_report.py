@@ -202,11 +202,11 @@ def test_report_has_a_verdict_per_claim_and_inline_figures(tiny_report):
     for k in range(1, 7):
         line = next(line for line in md.splitlines() if line.startswith(f"## Claim {k}: "))
         assert line.split(": ", 1)[1] in VERDICTS
-    assert "**Rule.**" in md and md.count("**Rule.**") == 6
+    assert "**Rule.**" in md and md.count("**Rule.**") == 7  # six claims and "beyond the paper"
     for name in ("fig1", "fig2", "fig3", "fig4", "walls"):
         assert f"]({name}/{name}.png)" in md and (out / name / f"{name}.png").exists()
     html = (out / "REPORT.html").read_text()
-    assert html.count("data:image/png;base64,") == 6 and "<table>" in html  # five figures and the onset curve
+    assert html.count("data:image/png;base64,") == 7 and "<table>" in html  # five figures, the onset curve, models
     verdicts = json.loads((out / "verdicts.json").read_text())
     assert sorted(verdicts) == [str(k) for k in range(1, 7)] and all(v["verdict"] in VERDICTS for v in verdicts.values())
 
@@ -246,3 +246,19 @@ def test_html_renders_the_markdown_and_escapes_text(tmp_path):
     assert "&lt;script&gt;" in html and "<script>" not in html and "J &gt; 2" in html
     assert "<table>" in html and "<td>1 | 2</td>" in html
     assert html.count("data:image/png;base64,") == 1 and 'alt="a figure"' in html
+
+
+def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_report, tmp_path):
+    out, path = tiny_report
+    md = path.read_text()
+    assert "## Beyond the paper: other contact laws" in md
+    from vibrobed.experiments import MODELS
+
+    for label in MODELS:  # the tiny reproduction ran every model: a verdict each, no "not yet run"
+        row = next(line for line in md.splitlines() if line.startswith(f"| {label} |"))
+        assert "not yet run" not in row and row.count("**") == 4
+    assert "The hard-disk limit t_c → 0 (the event-driven engine): not yet run." in md
+    # without the models sweep, every row says so and holds no number
+    blocks = report.beyond_blocks(tmp_path)
+    rows = next(b for b in blocks if b[0] == "table")[2]
+    assert all(r[1] == r[2] == "not yet run" for r in rows)
