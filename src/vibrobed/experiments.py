@@ -23,12 +23,21 @@ FULL = dict(periods=180, transient=20)
 QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
-BEYOND = ("models",)  # experiments beyond the paper (not part of ``reproduce``'s five)
+BEYOND = ("models", "preparation", "preparation-onsets")  # beyond the paper (not part of ``reproduce``'s five)
 REALISTIC_TC = 0.001  # t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic (SPEC §13)
 MODELS_CONTACT_TIMES = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
 # The five contact models of the paper's open question (SPEC §11). Friction with rotation uses
 # dt = t_c/200: at t_c/50 the tangential slip at the 20× side walls is not resolved (Hertz with
 # friction and rotation gave J 25 % low against LAMMPS there; see docs/contact-laws.md).
+# How the rest state is made (SPEC §6, §13): the default taps the poured bed (20 periods at
+# α = 2.5) and lets it settle again; a tapped bed of equal disks in a box 13 d0 wide
+# crystallises into hexagonal rows, a poured one keeps defects, and 5 % polydispersity
+# frustrates the crystal.
+PREPARATIONS = {
+    "tapped": {},
+    "poured": {"compaction_taps": 0},
+    "polydisperse w = 0.05": {"diameter_spread": 0.05},
+}
 MODELS = {
     "linear": {"contact_law": "linear"},
     "linear+friction+rotation": {"contact_law": "linear", "friction_coefficient": 0.5, "rotation": True,
@@ -57,6 +66,14 @@ def experiment(name: str, quick: bool = False) -> SweepSpec:
     if name == "walls":
         return SweepSpec("walls", {**base, "alpha": 2.0}, {"wall_factor": WALL_FACTORS, "contact_time": FIG3_CONTACT_TIMES},
                          seeds, figure="walls")
+    if name in ("preparation", "preparation-onsets"):
+        grid = ({"contact_time": [0.00316, 0.0316, 0.1, 0.316] if quick else FIG4_CONTACT_TIMES}
+                if name == "preparation" else
+                {"contact_time": [0.141, 0.00316] if quick else FIG1_CONTACT_TIMES,
+                 "alpha": [0.5, 1.0, 2.0, 3.0] if quick else FIG1_ALPHAS})
+        fixed = {**base, "alpha": 2.0} if name == "preparation" else base
+        return SweepSpec(name, fixed, grid, seeds, figure="" if name == "preparation-onsets" else "models",
+                         variants=PREPARATIONS)
     if name == "models":
         tcs = [REALISTIC_TC, 0.01, 0.1] if quick else MODELS_CONTACT_TIMES
         return SweepSpec("models", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="models",

@@ -619,9 +619,39 @@ def models(source, axes=None):
         ax.grid(alpha=0.3, which="both")
     axes[1].set_yscale("log")
     axes[0].legend(fontsize=8)
-    axes[0].set_title("J versus t_c at α = 2, per contact model", fontsize=9.5, loc="left")
+    what = "preparation" if data.spec is not None and data.spec.name.startswith("preparation") else "contact model"
+    axes[0].set_title(f"J versus t_c at α = 2, per {what}", fontsize=9.5, loc="left")
     axes[1].set_title("σ versus t_c", fontsize=9.5, loc="left")
     return axes
+
+
+def onsets_by_variant(source, ax=None, min_rise_fraction: float = 0.05):
+    """α_c(t_c) with 90 % bootstrap intervals, one curve per variant of a (variant, contact_time, alpha) sweep;
+    the threshold is min_rise_fraction × the largest mean J of the whole sweep (the report's rule)."""
+    from .onsets import onset_table
+
+    data = load(source)
+    ax = _ax(ax)
+    ds = data.ds
+    jmax = float(np.nanmax(ds["J"].mean("seed").values))
+    for i, label in enumerate(ds["variant"].values.tolist()):
+        table = onset_table(ds.sel(variant=label), min_rise_fraction * jmax)
+        tcs = np.array(sorted(table)) * (1.0 + 0.04 * (i - 1))
+        vals = [table[t].value if table[t].value is not None else np.nan for t in sorted(table)]
+        lo = [max(v - table[t].lo, 0) if np.isfinite(v) else 0 for v, t in zip(vals, sorted(table))]
+        hi = [max(table[t].hi - v, 0) if np.isfinite(v) and np.isfinite(table[t].hi) else 0 for v, t in zip(vals, sorted(table))]
+        ax.errorbar(tcs, vals, yerr=[lo, hi], marker="osD"[i % 3], color=f"C{i}", capsize=3, label=label)
+    ax.set_xscale("log")
+    _plain_log(ax.xaxis)
+    ax.set_xlabel("contact time t_c [cs]")
+    tcs = sorted(float(t) for t in ds["contact_time"].values)
+    if len(tcs) <= 6:
+        ax.set_xticks(tcs, [f"{t:.3g}" for t in tcs])
+    ax.set_ylabel("onset α_c (90 % bootstrap interval)")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    ax.set_title("Onset of convection per preparation", fontsize=9.5, loc="left")
+    return ax
 
 
 def figure_name(data: SweepData) -> str:
@@ -629,6 +659,10 @@ def figure_name(data: SweepData) -> str:
     if data.spec is not None and data.spec.figure in FIGURES:
         return data.spec.figure
     dims = set(data.grid_dims)
+    if dims == {"variant", "contact_time", "alpha"}:
+        return "onsets"
+    if dims == {"variant", "contact_time"}:
+        return "models"
     if dims == {"contact_time", "alpha"}:
         return "fig1"
     if dims == {"contact_time", "wall_factor"}:
@@ -644,7 +678,7 @@ def plot_sweep(directory: str | Path) -> list[Path]:
     data = load(d)
     name = figure_name(data)
     draw = {"fig1": fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
-            "sweep": overview}[name]
+            "onsets": onsets_by_variant, "sweep": overview}[name]
     drawn = draw(data)
     ax0 = drawn[0] if isinstance(drawn, list) else drawn
     return save(ax0.figure, d / name)

@@ -617,6 +617,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
         if v.claim == 2 and "min_rise" in v.data:
             b += _onset_blocks(out, v.data["min_rise"])
+    b += preparation_blocks(out)
     b += beyond_blocks(out)
     return b
 
@@ -687,6 +688,56 @@ def beyond_blocks(out: Path) -> list[tuple]:
     if ds is not None and (out / "models" / "models.png").exists():
         b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
                                               "(mean ± s.e. over seeds; single seeds faint)."))
+    return b
+
+
+PREPARATION_RULE = ("The rest state is a choice (SPEC §6, §13). The experiments `preparation` (α = 2, the t_c of Fig. 4) "
+                    "and `preparation-onsets` (the grid of Fig. 1) repeat the claims' data for a tapped bed (the "
+                    "default), a poured one (no taps) and a slightly polydisperse one (w = 0.05); each is judged by the "
+                    "rules of claims 2, 3 and 5 as stated above, and a verdict *changes* when it differs from the "
+                    "tapped bed's. Claims 1, 4 and 6 are not covered by these experiments.")
+
+
+def preparation_blocks(out: Path) -> list[tuple]:
+    """Preparation sensitivity: claims 2, 3, 5 and α_c per preparation, or "not yet run"."""
+    from .experiments import PREPARATIONS
+    from .onsets import onset_table
+
+    b: list[tuple] = [("h2", "Preparation sensitivity"), ("p", "**Rule.** " + PREPARATION_RULE)]
+    at2, grid = _sweep(out, "preparation"), _sweep(out, "preparation-onsets")
+    labels = list(PREPARATIONS)
+
+    def sub(ds, label):
+        if ds is None or "variant" not in ds.dims or label not in ds["variant"].values.tolist():
+            return None
+        return ds.sel(variant=label)
+
+    rows, onset_rows = [], []
+    for claim, fn, src in ((2, claim2, grid), (3, claim3, at2), (5, claim5, at2)):
+        vs = {lab: (fn(sub(src, lab)).verdict if sub(src, lab) is not None else None) for lab in labels}
+        ref = vs[labels[0]]
+        cells = [f"**{v}**" if v else "not yet run" for v in vs.values()]
+        ran = [v for v in vs.values() if v]
+        change = ("not yet run" if ref is None or len(ran) < 2 else
+                  "yes" if any(v and v != ref for v in vs.values()) else "no")
+        rows.append([str(claim), *cells, change])
+    if grid is not None:
+        jmax = float(np.nanmax(grid["J"].mean("seed").values))
+        for lab in labels:
+            s_ = sub(grid, lab)
+            if s_ is None:
+                onset_rows.append([lab, "not yet run"])
+                continue
+            t = onset_table(s_, ONSET_MIN_RISE * jmax)
+            onset_rows.append([lab, "; ".join(f"{tc:g}: {o.text()}" for tc, o in t.items())])
+    b.append(("table", ["claim", *labels, "verdict changes?"], rows))
+    b.append(("table", ["preparation", "onset α_c [90 % interval] per t_c (cs)"],
+              onset_rows or [[lab, "not yet run"] for lab in labels]))
+    for name, cap in (("preparation", "J and σ versus t_c at α = 2 per preparation."),
+                      ("preparation-onsets", "Onsets α_c(t_c) per preparation, with 90 % bootstrap intervals.")):
+        fig = out / name / ("models.png" if name == "preparation" else "onsets.png")
+        if fig.exists():
+            b.append(("img", f"{name}/{fig.name}", cap))
     return b
 
 

@@ -262,3 +262,22 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
     blocks = report.beyond_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
     assert all(r[1] == r[2] == "not yet run" for r in rows)
+
+
+def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_path):
+    from vibrobed.experiments import PREPARATIONS
+    from vibrobed.sweep import SweepSpec, run_sweep
+
+    rows = next(b for b in report.preparation_blocks(tmp_path) if b[0] == "table")[2]
+    assert [r[0] for r in rows] == ["2", "3", "5"] and all("not yet run" in r for r in rows)
+    base = dict(n_grains=20, width=5.0, periods=4, transient=1, settle_time=40.0)
+    for sp in (SweepSpec("preparation", {**base, "alpha": 2.0}, {"contact_time": [0.0316, 0.1, 0.222]}, (0, 1),
+                         variants=PREPARATIONS),
+               SweepSpec("preparation-onsets", base, {"contact_time": [0.1], "alpha": [1.0, 3.0]}, (0, 1),
+                         variants=PREPARATIONS)):
+        run_sweep(sp, tmp_path / sp.name, runs_dir=tmp_path / "runs", progress=False, workers=2)
+    blocks = report.preparation_blocks(tmp_path)
+    rows = next(b for b in blocks if b[0] == "table")[2]
+    for r in rows:
+        assert all(c.strip("*") in report.VERDICTS for c in r[1:4]) and r[4] in ("yes", "no")
+        assert r[4] == ("no" if len({c for c in r[1:4]}) == 1 else "yes")
