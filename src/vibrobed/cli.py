@@ -36,6 +36,7 @@ RUN_FLAGS = {
     "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
+    "engine": ("--engine", "soft (time-stepped soft spheres, the paper) or event (hard disks, TC model of duration t_c)"),
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {"rotation": "--rotation"}
@@ -178,6 +179,10 @@ def human_summary(s: dict, out: Path | None = None) -> str:
         f"  {s['steps']} steps of dt = {_fmt(s['dt'])} cs at {_fmt(s['steps_per_s'], '.3g')} steps/s "
         f"({_fmt(s['steps_per_s'] * s['n_grains'], '.3g')} particle-steps/s); wall time {_fmt(s['wall_time_s'], '.3g')} s",
     ]
+    if s.get("engine") == "event":
+        lines[-1] = (f"  event engine: {s['events']} collisions at {_fmt(s['events_per_s'], '.3g')} events/s, "
+                     f"TC model made {_fmt(s['tc_elastic_fraction'], '.3g')} of them elastic; "
+                     f"wall time {_fmt(s['wall_time_s'], '.3g')} s")
     if s.get("compacted"):
         lines.append("  note: h_cm < h_cm0 — shaking compacted the bed, so sigma < 0")
     if not s.get("settled", True):

@@ -40,12 +40,19 @@ WARN_SECONDS = 86_400.0  # ... and so does one estimated to take more than a day
 # 13.5 µs at N = 10³, 135 µs at N = 10⁴); Verlet is about 30 % faster.
 SECONDS_PER_STEP = 1.0e-6
 SECONDS_PER_GRAIN_STEP = 1.35e-8
+# Rough wall time of one period of the event engine per grain (benchmarks/bench_event.py, α = 2, N = 100): about
+# 2 ms at t_c >= 0.001 cs; below, the TC model's rattling of the resting bed makes it grow about as 1/t_c
+EVENT_SECONDS_PER_PERIOD_GRAIN = 2e-3
+EVENT_REFERENCE_TC = 1e-3
 # Settings added after vibrobed 0.2: left out of run and preparation keys while they
 # hold their default, so every earlier run keeps its key (and its directory).
 LATER_DEFAULTS = {
     "contact_law": "linear", "reference_velocity": 1.0, "friction_coefficient": None,
     "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
+    "engine": "soft", "event_samples_per_period": 2000, "event_cap_per_period": 10**8, "event_prepare_contact_time": 0.01,
+    "event_core_slack": 1e-4,
 }
+ENGINES = ("soft", "event")
 
 
 def keyed(settings: dict[str, Any]) -> dict[str, Any]:
@@ -105,6 +112,18 @@ class RunConfig:
     compaction_taps: int = _f(20, "periods of tapping (at compaction_alpha) between two settlings, to densify the rest state", lo=0)
     compaction_alpha: float = _f(2.5, "dimensionless acceleration of the compaction taps", lo=0.0, lo_open=True)
     seed: int = _f(0, "random seed of the placement", lo=0)
+    # engine
+    engine: str = _f("soft", "engine: soft (time-stepped soft spheres, the paper) or event (hard disks, the t_c -> 0 limit, "
+                             "TC model of duration contact_time)", choices=("soft", "event"))
+    event_samples_per_period: int = _f(2000, "event engine: samples of the time averages per period (independent of t_c)",
+                                       lo=1, hi=10**7)
+    event_cap_per_period: int = _f(10**8, "event engine: stop with an error after this many events in one period "
+                                          "(event storm, inelastic collapse)", lo=1, hi=10**15)
+    event_prepare_contact_time: float = _f(0.01, "event engine: the bed is prepared by the soft engine at "
+                                                 "max(contact_time, this)", "cs", lo=0.0, lo_open=True)
+    event_core_slack: float = _f(1e-4, "event engine: the hard disks' diameter is d0 (1 - this); a box L = 13 d0 holds a "
+                                       "row of 13 disks of d0 only with zero slack (an infinitely fast Newton's cradle)",
+                                 lo=0.0, hi=0.01)
     # numerics
     integrator: str = _f("gear5", "time integrator", choices=("gear5", "verlet"))
     dt_fraction: float = _f(50.0, "time step dt = t_c / dt_fraction (rounded so a period is whole steps)", lo=0.0, lo_open=True)
@@ -133,6 +152,8 @@ class RunConfig:
                 f"cell_size: {self.cell_size:g} d0 cuts the box (width {self.width:g} d0) into {self.width / self.cell_size:.3g} "
                 f"flux cells across; at most {MAX_FLUX_CELLS}"
             )
+        if self.engine == "event":
+            _check_event(self)
         _check_periods(self)
         b = _budget(self)
         if b["log_total"] > math.log(self.max_steps):
@@ -192,8 +213,8 @@ def _log_period(amplitude: float, alpha: float, gravity: float) -> float:
 
 
 def _log_dt(c) -> float:
-    """ln of the nominal step t_c / dt_fraction [cs]."""
-    return math.log(c.contact_time) - math.log(c.dt_fraction)
+    """ln of the nominal step t_c / dt_fraction [cs] (of the preparation, for the event engine)."""
+    return math.log(prepare_contact_time(c)) - math.log(c.dt_fraction)
 
 
 def _logadd(a: float, b: float) -> float:
@@ -246,12 +267,17 @@ def _budget(c) -> dict[str, float]:
         log_prep = math.log(2.0) + log_settle
         log_taps = math.log(c.compaction_taps) + _log_period(c.amplitude, c.compaction_alpha, c.gravity) - ld
         log_prep = _logadd(log_prep, _logadd(log_taps, 0.0))  # compact(): round(taps T / dt) steps
-    spp = _steps_per_period_or_none(c)
+    spp = _steps_per_period_or_none(c) if c.engine == "soft" else steps_per_period(c)
     # rounded up to a multiple of the samplings: exactly as the run does, or (out of the float range) a bound
     log_spp = math.log(spp) if spp is not None else _logadd(log_per, math.log(_sampling(c)))
     log_shake = math.log(c.transient + c.periods) + log_spp
     log_total = _logadd(log_prep, log_shake)
     rate = SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * c.n_grains
+    if c.engine == "event":  # the shaking costs events, not steps: estimate it at EVENT_SECONDS_PER_PERIOD_GRAIN
+        per_period = EVENT_SECONDS_PER_PERIOD_GRAIN * c.n_grains * max(1.0, EVENT_REFERENCE_TC / c.contact_time)
+        secs = _logadd(log_prep + math.log(rate), math.log(c.transient + c.periods) + math.log(per_period))
+        return {"log_per_period": math.log(spp), "log_prep": log_prep, "log_spp": math.log(spp), "log_shake": log_shake,
+                "log_total": log_total, "log_seconds": secs}
     return {"log_per_period": log_per, "log_prep": log_prep, "log_spp": log_spp, "log_shake": log_shake,
             "log_total": log_total, "log_seconds": log_total + math.log(rate)}
 
@@ -260,6 +286,28 @@ def _budget_parts(c, b) -> str:
     return (f"{_count(b['log_total'])} steps of dt = t_c/dt_fraction = {_count(_log_dt(c))} cs (preparation at most "
             f"{_count(b['log_prep'])}, shaking {_count(b['log_shake'])} = {_count(b['log_shake'] - b['log_spp'])} "
             f"periods of {_count(b['log_spp'])} steps)")
+
+
+def _check_event(c) -> None:
+    """The event engine runs the paper's model only: equal disks, linear law, viscous tangential dashpot."""
+    bad = [(name, v) for name, v, ok in (
+        ("contact_law", c.contact_law, c.contact_law == "linear"),
+        ("friction_coefficient", c.friction_coefficient, c.friction_coefficient is None),
+        ("rotation", c.rotation, not c.rotation),
+        ("diameter_spread", c.diameter_spread, c.diameter_spread == 0.0),
+        ("clip_normal", c.clip_normal, not c.clip_normal),
+    ) if not ok]
+    if bad:
+        name, v = bad[0]
+        raise ConfigError(f"{name}: the event engine supports the paper's model only (linear law, viscous tangential "
+                          f"dashpot, equal disks, no rotation, unclipped), got {name} = {v!r}")
+
+
+def prepare_contact_time(c) -> float:
+    """The contact time at which the bed of ``c`` is prepared (the soft engine's t_c; the event engine's is
+    max(t_c, event_prepare_contact_time): the rest state of hard disks is the t_c -> 0 limit, and preparing it
+    at the paper's smallest t_c would cost 1/t_c)."""
+    return c.contact_time if c.engine == "soft" else max(c.contact_time, c.event_prepare_contact_time)
 
 
 def _check_periods(c) -> None:
@@ -328,17 +376,27 @@ def step_budget(config: RunConfig) -> dict[str, Any]:
     project's machine (README "Performance"); another machine may be several times
     faster or slower. Every config that validates has a finite budget of at most
     ``max_steps`` steps.
+
+    The event engine (``engine = "event"``) prepares its bed with the soft engine at
+    :func:`prepare_contact_time`; its shaking costs events, not steps: its steps are where the
+    protocol looks (steps_per_period of them, independent of t_c), ``max_events`` is the
+    storm cap over the whole shaking ((transient + periods) × event_cap_per_period) and
+    ``seconds`` adds the shaking at about EVENT_SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs / t_c) per period.
     """
     b = _budget(config)
     spp = steps_per_period(config)
     prep = math.ceil(_value(b["log_prep"]))
     shaking = (config.transient + config.periods) * spp
     total = prep + shaking
-    return {
+    out = {
         "dt": config.dt, "steps_per_period": spp, "preparation": prep, "transient": config.transient * spp,
         "measurement": config.periods * spp, "shaking": shaking, "total": total,
         "seconds": total * (SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * config.n_grains),
     }
+    if config.engine == "event":
+        out["seconds"] = _value(b["log_seconds"])
+        out["max_events"] = (config.transient + config.periods) * config.event_cap_per_period
+    return out
 
 
 def budget_text(config: RunConfig) -> str:
@@ -349,9 +407,14 @@ def budget_text(config: RunConfig) -> str:
 
 
 def steps_per_period(config: RunConfig) -> int:
-    """Steps in one period: ceil(T / (t_c/dt_fraction)), rounded up to a multiple of the samplings."""
-    period = 2.0 * math.pi / config.omega
+    """Steps in one period: ceil(T / (t_c/dt_fraction)), rounded up to a multiple of the samplings.
+
+    The event engine's steps are only where the protocol looks (series and flux samples), so it has the smallest
+    multiple of the samplings that is at least MIN_STEPS_PER_PERIOD, independent of t_c."""
     m = _sampling(config)
+    if config.engine == "event":
+        return m * math.ceil(MIN_STEPS_PER_PERIOD / m)
+    period = 2.0 * math.pi / config.omega
     base = math.ceil(period / (config.contact_time / config.dt_fraction) - 1e-9)
     return m * math.ceil(base / m)
 

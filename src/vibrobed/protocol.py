@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import OPERATIONAL, RunConfig, keyed, settings_hash, steps_per_period, to_toml
+from .config import OPERATIONAL, RunConfig, keyed, prepare_contact_time, settings_hash, steps_per_period, to_toml
 from .contact.model import ContactModel
 from .container import Container
 from .observables import FluxField, detachment_ratio
@@ -129,8 +129,17 @@ class Runner:
     # -- preparation ----------------------------------------------------------------
     def prepare(self, prepared_dir: Path | None = None) -> None:
         """Place and settle the bed; with ``prepared_dir``, reuse (or store) the settled
-        state of an identical preparation (it does not depend on the vibration)."""
+        state of an identical preparation (it does not depend on the vibration).
+
+        The event engine takes the bed the soft engine settles at
+        :func:`~vibrobed.config.prepare_contact_time` (the same preparation, shared with the soft
+        runs at that t_c): the rest state of hard disks is the t_c → 0 limit of the soft one. Its
+        overlaps (≈ weight/K) are pushed apart and a gap of g t_c²/2 is opened under every grain
+        (:func:`~vibrobed.event_engine.hard_rest_state`); the grains start at rest."""
         c = self.config
+        if c.engine == "event":
+            self._prepare_event(prepared_dir)
+            return
         pos = place_grains(c.n_grains, self.width, self.d0 * (1.0 + c.diameter_spread), c.seed)
         sim = self._simulation(pos, Container(self.width), c.contact_time / c.dt_fraction)
         t0 = time.perf_counter()
@@ -167,8 +176,31 @@ class Runner:
         sim.reset_averages()
         self.sim = sim
 
-    def _simulation(self, positions, container: Container, dt: float) -> Simulation:
+    def _prepare_event(self, prepared_dir: Path | None) -> None:
+        from .event_engine import hard_rest_state
+
         c = self.config
+        soft = Runner(c.replace(engine="soft", contact_time=prepare_contact_time(c)), self.progress)
+        soft.prepare(prepared_dir)
+        self.settled, self.settle_time, self.settle_seconds = soft.settled, soft.settle_time, soft.settle_seconds
+        core = self.d0 * (1.0 - c.event_core_slack)
+        pos = hard_rest_state(soft.sim.positions, core, self.width, 0.5 * c.gravity * c.contact_time**2)
+        self.h_cm0 = float(np.mean(pos[:, 1]))
+        self.rest_positions = pos
+        self.sim = self._simulation(pos, self.shaken, self.dt)
+        self.sim.reset_averages()
+
+    def _simulation(self, positions, container: Container, dt: float):
+        c = self.config
+        if c.engine == "event":
+            from .event_engine import EventSimulation
+
+            return EventSimulation(
+                positions, rules=contact_parameters(c), container=container, dt=dt,
+                diameter=self.d0 * (1.0 - c.event_core_slack),
+                gravity=c.gravity, tc_time=c.contact_time, samples_per_period=c.event_samples_per_period,
+                max_events_per_period=c.event_cap_per_period,
+            )
         return Simulation(
             positions, contact=self.contact, container=container, dt=dt, diameter=self.d0, gravity=c.gravity,
             diameters=self.diameters, integrator=c.integrator, skin=c.skin * self.d0,
@@ -227,17 +259,23 @@ class Runner:
     # -- checkpoints ------------------------------------------------------------------
     def checkpoint(self, path: Path) -> None:
         s = self.sim.get_state()
-        arrays = {
-            "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
-            "pairs": s["pairs"], "pair_ref": s["pair_ref"], "walls": s["walls"], "wall_counts": s["wall_counts"],
-            "list_stale": np.int64(s["list_stale"]), "pair_hist": s["pair_hist"], "wall_hist": s["wall_hist"],
+        if self.config.engine == "event":
+            arrays = {k: np.asarray(v) for k, v in s.items() if k.startswith("ev_")}
+            arrays.update(step=np.int64(s["step"]), dt=np.float64(s["dt"]), obs=s["obs"])
+        else:
+            arrays = {
+                "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
+                "pairs": s["pairs"], "pair_ref": s["pair_ref"], "walls": s["walls"], "wall_counts": s["wall_counts"],
+                "list_stale": np.int64(s["list_stale"]), "pair_hist": s["pair_hist"], "wall_hist": s["wall_hist"],
+            }
+        arrays.update({
             "period": np.int64(self.period), "h_cm0": np.float64(self.h_cm0),
             "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time),
             "rest_positions": self.rest_positions,
             "block_sums": np.array(self.block_sums).reshape(-1, 3),
             "shake_seconds": np.float64(self.shake_seconds), "shake_steps": np.int64(self.shake_steps),
             "settle_seconds": np.float64(self.settle_seconds), "config": np.str_(self.config.to_json()),
-        }
+        })
         for name, ff in [("flux", self.flux)] + [(f"block{i}", b) for i, b in enumerate(self.block_flux)]:
             st = ff.state()
             arrays[f"{name}_sum"] = st["sum"]
@@ -260,7 +298,8 @@ class Runner:
         if _result_settings(json.loads(str(d["config"]))) != _result_settings(self.config.to_dict()):
             raise ValueError(f"{path} belongs to another config")
         sim = self._simulation(d["rest_positions"], self.shaken, float(d["dt"]))
-        state = {"g": d["g"], "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}
+        state = {"g": d.get("g"), "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}
+        state.update({k: v for k, v in d.items() if k.startswith("ev_")})
         if "pairs" in d:  # checkpoints of vibrobed < 0.2 have no pair list: it is rebuilt
             state.update(pairs=d["pairs"], pair_ref=d["pair_ref"], walls=d["walls"],
                          wall_counts=d["wall_counts"], list_stale=int(d["list_stale"]))

@@ -85,10 +85,23 @@ flag_fields = [n for n in FLAG_OF if n in NUMERIC]
 def test_malformed_cli_value(tmp_path, capsys, field, data):
     value = data.draw(st.one_of(
         _below_range(field).map(repr),
-        st.text(alphabet=string.ascii_letters, min_size=1, max_size=6).filter(lambda s: s.lower() not in ("nan", "inf", "infinity")),
+        st.text(alphabet=string.ascii_letters, min_size=1, max_size=6).filter(
+            lambda s: s.lower() not in ("nan", "inf", "infinity") and not _valid(field, s)),
     ))
     out = tmp_path / "out"
     _check(capsys, out, main(["run", FLAG_OF[field], value, "--out", str(out), "--quiet"]), FLAG_OF[field])
+
+
+def _valid(field, text):
+    """Some letters are a valid quantity: pint reads ``--tc na`` as one nano-annum (3.16 cs), a legal t_c,
+    and the run would start; such draws are not malformed."""
+    from vibrobed.config import ConfigError, check_settings
+
+    try:
+        check_settings(**{field: text})
+    except ConfigError:
+        return False
+    return True
 
 
 # -- scales: alpha, amplitude, t_c (and dt_fraction, gravity, periods) over many orders of magnitude --

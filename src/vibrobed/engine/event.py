@@ -1,0 +1,549 @@
+"""Compiled kernels of the event-driven hard-disk engine (SPEC §12).
+
+Everything is in the container frame, where every grain feels the same acceleration
+``a(t) = −g + A0 ω² sin(ω t)`` vertically and none horizontally. A grain's state is
+its reference record ``st[i] = (x, z, vx, vz, t0, sin ω t0, cos ω t0)``; between events
+it flies exactly (:func:`flight`):
+
+    x(t)  = x0 + vx τ,                       τ = t − t0
+    z(t)  = z0 + vz τ − g τ²/2 − A0 [sin ω t − sin ω t0 − ω τ cos ω t0]
+    vz(t) = vz − g τ − A0 ω [cos ω t − cos ω t0]
+
+Pairs move relative to each other on straight lines (the common acceleration cancels), so
+a pair's collision time is the smaller root of a quadratic; the side walls are linear in
+time; the bottom (and the horizontal edges of the cells) need the first root of
+z(t) = level, found by :func:`first_root`, which never misses one (see there).
+
+Event queue: one pending event per grain (time, kind, partner and the partner's
+collision counter at prediction time, which invalidates it when the partner has
+collided since), in an indexed binary min-heap over grains (ties broken by grain
+index). Cells of side ≥ d0 + 2 CELL_MARGIN with cell-crossing events keep each prediction local; a grain
+leaves its cell when it is CELL_MARGIN beyond an edge (hysteresis: a grain grazing an edge never flips
+between two cells at one instant). The
+queue is rebuilt from the state at the start of every :func:`run_events` call, so a run
+continued from a saved state repeats the same arithmetic (bit-identical resume).
+
+Parameters ``P`` (float64) and ``IP`` (int64) at the slots named below; ``report``:
+[status, pops, grain, other, pair collisions, wall collisions, elastic (TC) collisions
+] (int64; events = every event popped, bookkeeping included; the storm cap applies to it),
+``rtime[0]`` the time of an error.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit
+
+# float parameter slots
+(P_R, P_D, P_L, P_G, P_A, P_OMEGA, P_TC, P_EPS, P_TAN, P_EPS_B, P_TAN_B, P_EPS_W, P_TAN_W,
+ P_CW, P_CH, P_M, P_OVERLAP_TOL, P_SAMPLE_DT, P_HORIZON, P_FTOL, P_HMIN, P_CELL_MARGIN) = range(22)
+N_P = 22
+# int parameter slots
+IP_NX, IP_NZ, IP_MAX_EVENTS = range(3)
+N_IP = 3
+# event kinds
+EV_PAIR, EV_BOTTOM, EV_LEFT, EV_RIGHT, EV_CELL_X, EV_CELL_Z, EV_RECHECK, EV_NONE = range(8)
+# error codes (report[0])
+E_NONE, E_OVERLAP, E_TIME, E_STORM, E_ROOT, E_BELOW = range(6)
+ERROR_TEXT = {
+    E_OVERLAP: "overlap found (two grains closer than d0 and approaching)",
+    E_TIME: "an event time was negative or not finite",
+    E_STORM: "event storm: more events than the cap allows (inelastic collapse?)",
+    E_ROOT: "the bottom root finder did not converge",
+    E_BELOW: "a grain's centre fell below d0/2 above the bottom",
+}
+# report slots
+R_STATUS, R_EVENTS, R_GRAIN, R_OTHER, R_PAIR, R_WALL, R_ELASTIC = range(7)
+N_REPORT = 7
+MAX_ROOT_ITER = 100_000
+
+
+@njit(cache=True, inline="always")
+def flight_z(st, i, t, s, c, P):
+    """(z, vz) of grain i at time t (s, c = sin ω t, cos ω t)."""
+    tau = t - st[i, 4]
+    a = P[P_A]
+    w = P[P_OMEGA]
+    z = st[i, 1] + st[i, 3] * tau - 0.5 * P[P_G] * tau * tau - a * (s - st[i, 5] - w * tau * st[i, 6])
+    vz = st[i, 3] - P[P_G] * tau - a * w * (c - st[i, 6])
+    return z, vz
+
+
+@njit(cache=True)
+def flight(st, i, t, P):
+    """(x, z, vx, vz) of grain i at time t."""
+    w = P[P_OMEGA]
+    s = math.sin(w * t)
+    c = math.cos(w * t)
+    z, vz = flight_z(st, i, t, s, c, P)
+    return st[i, 0] + st[i, 2] * (t - st[i, 4]), z, st[i, 2], vz
+
+
+@njit(cache=True)
+def move_to(st, i, t, P):
+    """Rewrite grain i's reference record at time t (same trajectory)."""
+    w = P[P_OMEGA]
+    s = math.sin(w * t)
+    c = math.cos(w * t)
+    z, vz = flight_z(st, i, t, s, c, P)
+    st[i, 0] = st[i, 0] + st[i, 2] * (t - st[i, 4])
+    st[i, 1] = z
+    st[i, 3] = vz
+    st[i, 4] = t
+    st[i, 5] = s
+    st[i, 6] = c
+
+
+@njit(cache=True)
+def first_root(st, i, t_start, level, sgn, t_max, P):
+    """First time t in (t_start, t_max] at which sgn·(z_i(t) − level) reaches 0 from above.
+
+    f(t) = sgn·(z(t) − level) ≥ 0 at t_start (up to round-off). Since |f''| ≤ M = g + A0ω²,
+    f(a + h) ≥ f(a) + f'(a) h − M h²/2, which stays ≥ 0 for h ≤ h_safe = (f' + sqrt(f'² + 2 M f))/M:
+    stepping by h_safe can never jump over a root. Close to a root approached with f' < 0 the
+    steps converge quadratically (h_safe ≈ f/|f'|); the search stops at the first point with
+    f ≤ FTOL [mm] and f' < 0 (approaching). At a tangency (f ≈ 0 and f' ≈ 0), h_safe → 0: there
+    the step is at least HMIN [cs] and a sign change inside it is bisected; a graze that dips and
+    returns within HMIN (depth ≤ M HMIN²/8, ≈ 1e-19 mm at the defaults) can be missed.
+
+    Returns (t, status): t = inf when no root lies before t_max; status 1 when the iteration
+    cap was reached.
+    """
+    w = P[P_OMEGA]
+    m = P[P_M]
+    ftol = P[P_FTOL]
+    hmin = P[P_HMIN]
+    a = t_start
+    s = math.sin(w * a)
+    c = math.cos(w * a)
+    z, vz = flight_z(st, i, a, s, c, P)
+    f = sgn * (z - level)
+    fp = sgn * vz
+    for _ in range(MAX_ROOT_ITER):
+        if f <= ftol and fp < 0.0:
+            return a, 0
+        fpos = f if f > 0.0 else 0.0
+        if fp >= 0.0:
+            h = (fp + math.sqrt(fp * fp + 2.0 * m * fpos)) / m
+        else:
+            h = 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
+        if h < hmin:
+            h = hmin
+        b = a + h
+        if b >= t_max:
+            # the bound covers [a, t_max] when h came from it; with the floor, test the end
+            if h > hmin:
+                return math.inf, 0
+            b = t_max
+        s = math.sin(w * b)
+        c = math.cos(w * b)
+        zb, vzb = flight_z(st, i, b, s, c, P)
+        fb = sgn * (zb - level)
+        if fb < 0.0:
+            # a sign change inside a floor step: bisect for the crossing
+            lo, hi = a, b
+            for _k in range(200):
+                mid = 0.5 * (lo + hi)
+                if mid <= lo or mid >= hi:
+                    break
+                zm, vzm = flight_z(st, i, mid, math.sin(w * mid), math.cos(w * mid), P)
+                if sgn * (zm - level) > 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            return lo, 0
+        if b >= t_max:
+            return math.inf, 0
+        a = b
+        f = fb
+        fp = sgn * vzb
+    return a, 1
+
+
+# -- the heap ---------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _less(evt, a, b):
+    ta = evt[a]
+    tb = evt[b]
+    return ta < tb or (ta == tb and a < b)
+
+
+@njit(cache=True)
+def heap_fix(heap, hpos, evt, i, n):
+    """Restore the order of the heap (its first n entries) after grain i's event time changed."""
+    k = hpos[i]
+    # up
+    while k > 0:
+        p = (k - 1) >> 1
+        if _less(evt, heap[k], heap[p]):
+            a = heap[p]
+            heap[p] = heap[k]
+            heap[k] = a
+            hpos[heap[p]] = p
+            hpos[heap[k]] = k
+            k = p
+        else:
+            break
+    # down
+    while True:
+        l = 2 * k + 1
+        if l >= n:
+            break
+        best = l
+        r = l + 1
+        if r < n and _less(evt, heap[r], heap[l]):
+            best = r
+        if _less(evt, heap[best], heap[k]):
+            a = heap[best]
+            heap[best] = heap[k]
+            heap[k] = a
+            hpos[heap[best]] = best
+            hpos[heap[k]] = k
+            k = best
+        else:
+            break
+
+
+# -- cells ------------------------------------------------------------------------------
+@njit(cache=True)
+def cell_insert(head, nxt, prv, cell, i, c):
+    cell[i] = c
+    prv[i] = -1
+    nxt[i] = head[c]
+    if head[c] >= 0:
+        prv[head[c]] = i
+    head[c] = i
+
+
+@njit(cache=True)
+def cell_remove(head, nxt, prv, cell, i):
+    c = cell[i]
+    if prv[i] >= 0:
+        nxt[prv[i]] = nxt[i]
+    else:
+        head[c] = nxt[i]
+    if nxt[i] >= 0:
+        prv[nxt[i]] = prv[i]
+    nxt[i] = -1
+    prv[i] = -1
+
+
+# -- prediction -------------------------------------------------------------------------
+@njit(cache=True)
+def pair_time(xi, zi, vxi, vzi, xj, zj, vxj, vzj, d2, tol):
+    """Time until grains i and j touch (inf: never); −1 for an overlap beyond ``tol`` [mm²]."""
+    dx = xj - xi
+    dz = zj - zi
+    dvx = vxj - vxi
+    dvz = vzj - vzi
+    b = dx * dvx + dz * dvz
+    if b >= 0.0:
+        return math.inf
+    cc = dx * dx + dz * dz - d2
+    if cc <= 0.0:
+        if cc < -tol:
+            return -1.0
+        return 0.0
+    vv = dvx * dvx + dvz * dvz
+    disc = b * b - vv * cc
+    if disc <= 0.0:
+        return math.inf
+    return cc / (-b + math.sqrt(disc))
+
+
+@njit(cache=True)
+def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP):
+    """Find grain i's next event after t (state of every grain valid at t). Returns an error code."""
+    nx = IP[IP_NX]
+    nz = IP[IP_NZ]
+    cw = P[P_CW]
+    ch = P[P_CH]
+    mg = P[P_CELL_MARGIN]
+    r = P[P_R]
+    xi, zi, vxi, vzi = flight(st, i, t, P)
+    best = math.inf
+    kind = EV_NONE
+    part = -1
+    pc = 0
+    ix = cx[i]
+    iz = cz[i]
+    # horizontal cell crossing and side walls (linear in time)
+    if vxi > 0.0:
+        if ix < nx - 1:
+            dt = ((ix + 1) * cw + mg - xi) / vxi
+            if dt < best:
+                best, kind, part = dt, EV_CELL_X, 1
+        else:
+            dt = (P[P_L] - r - xi) / vxi
+            if dt < best:
+                best, kind, part = dt, EV_RIGHT, -1
+    elif vxi < 0.0:
+        if ix > 0:
+            dt = (ix * cw - mg - xi) / vxi
+            if dt < best:
+                best, kind, part = dt, EV_CELL_X, -1
+        else:
+            dt = (r - xi) / vxi
+            if dt < best:
+                best, kind, part = dt, EV_LEFT, -1
+    if best < 0.0:
+        best = 0.0
+    # pairs in the 3 × 3 neighbouring cells
+    d2 = P[P_D] * P[P_D]
+    tol2 = 2.0 * P[P_D] * P[P_OVERLAP_TOL]
+    w = P[P_OMEGA]
+    s = math.sin(w * t)
+    c = math.cos(w * t)
+    for ddz in range(-1, 2):
+        jz = iz + ddz
+        if jz < 0 or jz >= nz:
+            continue
+        for ddx in range(-1, 2):
+            jx = ix + ddx
+            if jx < 0 or jx >= nx:
+                continue
+            j = head[jz * nx + jx]
+            while j >= 0:
+                if j != i:
+                    zj, vzj = flight_z(st, j, t, s, c, P)
+                    xj = st[j, 0] + st[j, 2] * (t - st[j, 4])
+                    dt = pair_time(xi, zi, vxi, vzi, xj, zj, st[j, 2], vzj, d2, tol2)
+                    if dt < 0.0:
+                        epart[i] = j
+                        return E_OVERLAP
+                    if dt < best:
+                        best, kind, part, pc = dt, EV_PAIR, j, count[j]
+                j = nxt[j]
+    # vertical: the bottom (row 0) and the cell edges, by the root finder, no further than best
+    horizon = P[P_HORIZON]
+    t_lim = t + (best if best < horizon else horizon)
+    if iz == 0:
+        tb, stat = first_root(st, i, t, r, 1.0, t_lim, P)
+        if stat:
+            return E_ROOT
+        if tb < t_lim:
+            best, kind, part = tb - t, EV_BOTTOM, -1
+            t_lim = tb
+    else:
+        tb, stat = first_root(st, i, t, iz * ch - mg, 1.0, t_lim, P)
+        if stat:
+            return E_ROOT
+        if tb < t_lim:
+            best, kind, part = tb - t, EV_CELL_Z, -1
+            t_lim = tb
+    if iz < nz - 1:
+        tb, stat = first_root(st, i, t, (iz + 1) * ch + mg, -1.0, t_lim, P)
+        if stat:
+            return E_ROOT
+        if tb < t_lim:
+            best, kind, part = tb - t, EV_CELL_Z, 1
+            t_lim = tb
+    if best > horizon:
+        best, kind, part = horizon, EV_RECHECK, -1
+    if not best >= 0.0:
+        return E_TIME
+    evt[i] = t + best
+    ekind[i] = kind
+    epart[i] = part
+    ecount[i] = pc
+    return E_NONE
+
+
+@njit(cache=True)
+def sample(st, t, P, obs):
+    """Add the grains' mean z, mean v² and |v_cm|² at time t to obs (every grain flies up to t)."""
+    n = st.shape[0]
+    w = P[P_OMEGA]
+    s = math.sin(w * t)
+    c = math.cos(w * t)
+    sz = 0.0
+    sv2 = 0.0
+    svx = 0.0
+    svz = 0.0
+    for i in range(n):
+        z, vz = flight_z(st, i, t, s, c, P)
+        vx = st[i, 2]
+        sz += z
+        sv2 += vx * vx + vz * vz
+        svx += vx
+        svz += vz
+    inv = 1.0 / n
+    obs[0] += 1.0
+    obs[1] += sz * inv
+    obs[2] += sv2 * inv
+    obs[3] += (svx * inv) ** 2 + (svz * inv) ** 2
+
+
+@njit(cache=True)
+def place_in_cells(st, cx, cz, head, nxt, prv, cell, P, IP):
+    """Put every grain in its cell (from its position); cx, cz are kept where already consistent."""
+    nx = IP[IP_NX]
+    nz = IP[IP_NZ]
+    head[:] = -1
+    for i in range(st.shape[0]):
+        ix = int(math.floor(st[i, 0] / P[P_CW]))
+        iz = int(math.floor(st[i, 1] / P[P_CH]))
+        ix = min(max(ix, 0), nx - 1)
+        iz = min(max(iz, 0), nz - 1)
+        cx[i] = ix
+        cz[i] = iz
+        cell_insert(head, nxt, prv, cell, i, iz * nx + ix)
+
+
+@njit(cache=True)
+def _fail(report, rtime, code, events, i, j, t):
+    report[R_STATUS] = code
+    report[R_EVENTS] = events
+    report[R_GRAIN] = i
+    report[R_OTHER] = j
+    rtime[0] = t
+
+
+@njit(cache=True)
+def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, report, rtime):
+    """Process every event up to t_end, sample the averages at k·SAMPLE_DT on the way, and fly
+    every grain to t_end. ``sample_k[0]``: index of the next sample time (updated).
+
+    The queue and the cell lists are built here from the state (every grain's record at t_now
+    and its cell cx, cz), so the call depends on the state alone.
+    """
+    n = st.shape[0]
+    nx = IP[IP_NX]
+    nz = IP[IP_NZ]
+    head = np.full(nx * nz, -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
+    prv = np.full(n, -1, np.int64)
+    cell = np.zeros(n, np.int64)
+    for i in range(n):
+        cell_insert(head, nxt, prv, cell, i, cz[i] * nx + cx[i])
+    evt = np.full(n, math.inf)
+    ekind = np.full(n, EV_NONE, np.int64)
+    epart = np.full(n, -1, np.int64)
+    ecount = np.zeros(n, np.int64)
+    for i in range(n):
+        code = predict(i, t_now, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+        if code:
+            _fail(report, rtime, code, 0, i, epart[i], t_now)
+            return
+    heap = np.arange(n)
+    hpos = np.arange(n)
+    for k in range(n):  # insert one by one
+        heap_fix(heap, hpos, evt, k, k + 1)
+    tc = P[P_TC]
+    sdt = P[P_SAMPLE_DT]
+    r = P[P_R]
+    max_events = IP[IP_MAX_EVENTS]
+    pops = 0
+    while True:
+        i = heap[0]
+        te = evt[i]
+        if not te <= t_end:
+            break
+        if te < t_now - 1e-12 * (1.0 + abs(t_now)) or not math.isfinite(te):
+            _fail(report, rtime, E_TIME, pops, i, epart[i], te)
+            return
+        while sdt > 0.0 and sample_k[0] * sdt <= te:
+            sample(st, sample_k[0] * sdt, P, obs)
+            sample_k[0] += 1
+        t_now = te
+        pops += 1
+        if pops > max_events:
+            _fail(report, rtime, E_STORM, pops, i, epart[i], te)
+            return
+        kind = ekind[i]
+        if kind == EV_PAIR:
+            j = epart[i]
+            if count[j] != ecount[i]:
+                code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                if code:
+                    _fail(report, rtime, code, pops, i, epart[i], te)
+                    return
+                heap_fix(heap, hpos, evt, i, n)
+                continue
+            move_to(st, i, te, P)
+            move_to(st, j, te, P)
+            dx = st[j, 0] - st[i, 0]
+            dz = st[j, 1] - st[i, 1]
+            dist = math.sqrt(dx * dx + dz * dz)
+            nxv = dx / dist
+            nzv = dz / dist
+            dvx = st[j, 2] - st[i, 2]
+            dvz = st[j, 3] - st[i, 3]
+            vn = dvx * nxv + dvz * nzv
+            elastic = te - tlast[i] < tc or te - tlast[j] < tc
+            if elastic:
+                eps = 1.0
+                ft = 1.0
+                report[R_ELASTIC] += 1
+            else:
+                eps = P[P_EPS]
+                ft = P[P_TAN]
+            if vn < 0.0:
+                tx = dvx - vn * nxv
+                tz = dvz - vn * nzv
+                # change of the relative velocity; equal masses share it equally
+                cx_ = -(1.0 + eps) * vn * nxv + (ft - 1.0) * tx
+                cz_ = -(1.0 + eps) * vn * nzv + (ft - 1.0) * tz
+                st[j, 2] += 0.5 * cx_
+                st[j, 3] += 0.5 * cz_
+                st[i, 2] -= 0.5 * cx_
+                st[i, 3] -= 0.5 * cz_
+            tlast[i] = te
+            tlast[j] = te
+            count[i] += 1
+            count[j] += 1
+            report[R_PAIR] += 1
+            for g in (i, j):
+                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                if code:
+                    _fail(report, rtime, code, pops, g, epart[g], te)
+                    return
+                heap_fix(heap, hpos, evt, g, n)
+        elif kind == EV_BOTTOM or kind == EV_LEFT or kind == EV_RIGHT:
+            move_to(st, i, te, P)
+            elastic = te - tlast[i] < tc
+            if elastic:
+                report[R_ELASTIC] += 1
+            if kind == EV_BOTTOM:
+                if st[i, 1] < r - P[P_OVERLAP_TOL]:
+                    _fail(report, rtime, E_BELOW, pops, i, -1, te)
+                    return
+                if st[i, 3] < 0.0:
+                    st[i, 3] = -st[i, 3] if elastic else -P[P_EPS_B] * st[i, 3]
+                    if not elastic:
+                        st[i, 2] *= P[P_TAN_B]
+            else:
+                if (kind == EV_LEFT and st[i, 2] < 0.0) or (kind == EV_RIGHT and st[i, 2] > 0.0):
+                    st[i, 2] = -st[i, 2] if elastic else -P[P_EPS_W] * st[i, 2]
+                    if not elastic:
+                        st[i, 3] *= P[P_TAN_W]
+            tlast[i] = te
+            count[i] += 1
+            report[R_WALL] += 1
+            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+            if code:
+                _fail(report, rtime, code, pops, i, epart[i], te)
+                return
+            heap_fix(heap, hpos, evt, i, n)
+        else:
+            if kind == EV_CELL_X or kind == EV_CELL_Z:
+                cell_remove(head, nxt, prv, cell, i)
+                if kind == EV_CELL_X:
+                    cx[i] = min(max(cx[i] + epart[i], 0), nx - 1)
+                else:
+                    cz[i] = min(max(cz[i] + epart[i], 0), nz - 1)
+                cell_insert(head, nxt, prv, cell, i, cz[i] * nx + cx[i])
+            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+            if code:
+                _fail(report, rtime, code, pops, i, epart[i], te)
+                return
+            heap_fix(heap, hpos, evt, i, n)
+    while sdt > 0.0 and sample_k[0] * sdt <= t_end:
+        sample(st, sample_k[0] * sdt, P, obs)
+        sample_k[0] += 1
+    for i in range(n):
+        move_to(st, i, t_end, P)
+    report[R_EVENTS] = pops

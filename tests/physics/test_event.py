@@ -1,0 +1,239 @@
+"""The event-driven hard-disk engine (SPEC §12): collision rules, TC model, free flight, the bottom
+root finder, energy conservation, named failures."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vibrobed.container import Container
+from vibrobed.engine import event as ev
+from vibrobed.event_engine import CollisionRules, EventError, EventSimulation, collision_rules, hard_rest_state
+from vibrobed.params import ContactParameters
+
+PAPER = ContactParameters.from_restitution(0.9, 0.01, 20.0)
+
+
+def test_collision_rules_are_specs_limits():
+    """SPEC §12 quotes the limits for ε = 0.9, wall factor 20 to 5 digits: they must come out of the contact
+    parameters (tolerance: half a unit of the last quoted digit)."""
+    r = collision_rules(PAPER)
+    assert r.pair_normal == pytest.approx(0.9, abs=1e-12)
+    assert r.pair_tangential == pytest.approx(0.81, abs=1e-12)  # ε^(2 D_t/D_n) = 0.9² exactly
+    assert r.bottom_normal == pytest.approx(0.92823, abs=5e-6)
+    assert r.bottom_tangential == pytest.approx(0.86160, abs=5e-6)
+    assert r.side_normal == pytest.approx(0.18429, abs=5e-6)
+    assert r.side_tangential == pytest.approx(0.03396, abs=5e-6)
+    assert r.bottom_time / r.pair_time == pytest.approx(1.41382, abs=5e-6)
+    assert r.side_time / r.pair_time == pytest.approx(1.60522, abs=5e-6)
+    # free of t_c: the same rules at another contact time (to round-off)
+    r2 = collision_rules(ContactParameters.from_restitution(0.9, 1e-5, 20.0))
+    for a, b in ((r.bottom_normal, r2.bottom_normal), (r.side_tangential, r2.side_tangential)):
+        assert a == pytest.approx(b, rel=1e-9)
+
+
+def _sim(pos, vel, rules=None, gravity=0.0, width=100.0, tc=None, **kw):
+    return EventSimulation(pos, vel, rules=rules or collision_rules(PAPER), container=Container(width, **kw),
+                           dt=0.05, gravity=gravity, tc_time=tc)
+
+
+def test_pair_collision_restitutions():
+    """An oblique pair collision: relative normal velocity × (−ε), tangential × exp(−2 D_t t_c), momentum kept
+    (round-off: 1e-12 on velocities of order 1)."""
+    d = 2.0
+    b = 0.7  # impact parameter [mm]
+    sim = _sim([[40.0, 50.0], [44.0, 50.0 + b]], [[1.0, 0.3], [-1.0, -0.2]])
+    v0 = sim.velocities
+    sim.advance(40)  # 2 cs: one collision, no wall
+    assert sim.totals[1] == 1 and sim.totals[2] == 0
+    v1 = sim.velocities
+    # recover the contact normal from the trajectory: at contact the centres are d apart
+    dv0, dv1 = v0[1] - v0[0], v1[1] - v1[0]
+    # relative motion is a straight line: solve |Δr0 + Δv0 t| = d
+    dr0 = np.array([4.0, b])
+    bb, cc, aa = dr0 @ dv0, dr0 @ dr0 - d * d, dv0 @ dv0
+    t = (-bb - math.sqrt(bb * bb - aa * cc)) / aa
+    n = (dr0 + dv0 * t) / d
+    tang = np.array([-n[1], n[0]])
+    assert dv1 @ n == pytest.approx(-0.9 * (dv0 @ n), abs=1e-12)
+    assert dv1 @ tang == pytest.approx(0.81 * (dv0 @ tang), abs=1e-12)
+    np.testing.assert_allclose(v1.sum(axis=0), v0.sum(axis=0), atol=1e-12)
+
+
+@pytest.mark.parametrize("wall", ["bottom", "left", "right"])
+def test_wall_collision_restitutions(wall):
+    """Bottom: vz × (−ε_b), vx × 0.86160; side walls: vx × (−ε_w), vz × 0.03396 (SPEC §12; round-off 1e-12)."""
+    r = collision_rules(PAPER)
+    start = {"bottom": ([50.0, 5.0], [0.4, -1.0]), "left": ([5.0, 50.0], [-1.0, 0.4]),
+             "right": ([95.0, 50.0], [1.0, 0.4])}[wall]
+    sim = _sim([start[0]], [start[1]])
+    sim.advance(100)  # 5 cs: one wall collision
+    assert sim.totals[2] == 1
+    v = sim.velocities[0]
+    if wall == "bottom":
+        assert v[1] == pytest.approx(1.0 * r.bottom_normal, abs=1e-12)
+        assert v[0] == pytest.approx(0.4 * r.bottom_tangential, abs=1e-12)
+    else:
+        assert v[0] == pytest.approx((1.0 if wall == "left" else -1.0) * r.side_normal, abs=1e-12)
+        assert v[1] == pytest.approx(0.4 * r.side_tangential, abs=1e-12)
+
+
+def test_tc_model_makes_the_second_collision_elastic():
+    """Grain 1 hits grain 0 resting near the left wall; grain 0 then reaches the wall well within t_c, so that
+    collision is elastic (TC model) and the elastic share is exactly 1/2; with TC off it is inelastic."""
+    for tc, elastic in ((0.5, True), (0.0, False)):
+        sim = EventSimulation([[1.01, 50.0], [5.0, 50.0]], [[0.0, 0.0], [-2.0, 0.0]], rules=collision_rules(PAPER),
+                              container=Container(100.0), dt=1e-4, gravity=0.0, tc_time=tc)
+        # the pair collides at t = 0.995, grain 0 reaches the wall 0.0053 cs later (and grain 1 again at 1.005)
+        sim.advance(10030)
+        v0 = sim.velocities[0]
+        assert sim.totals[1] == 1 and sim.totals[2] == 1
+        vin = 0.5 * (1.0 + 0.9) * 2.0  # grain 0's speed after the pair collision
+        assert v0[0] == pytest.approx(vin if elastic else vin * collision_rules(PAPER).side_normal, rel=1e-12)
+        assert sim.tc_elastic_fraction == (pytest.approx(0.5) if elastic else 0.0)
+
+
+def test_energy_is_conserved_with_elastic_rules():
+    """ε = 1 everywhere, still box under gravity: E = Σ (v²/2 + g z) is a constant of the exact event dynamics;
+    round-off over ~10⁵ collisions stays below 1e-10 relative."""
+    rng = np.random.default_rng(3)
+    k = np.arange(60)
+    pos = np.column_stack([2.0 + (k % 10) * 2.3, 2.0 + (k // 10) * 2.5]) + rng.uniform(-0.1, 0.1, (60, 2))
+    vel = rng.normal(0.0, 1.0, (60, 2))
+    sim = _sim(pos, vel, rules=CollisionRules.elastic(), gravity=1.0, width=26.0, tc=0.0)
+
+    def energy(s):
+        return s.kinetic_energy() + s.gravity * float(np.sum(s.positions[:, 1]))
+
+    e0 = energy(sim)
+    sim.advance(4000)  # 200 cs
+    assert sim.collisions > 10_000
+    assert energy(sim) == pytest.approx(e0, rel=1e-10)
+    # and no grain overlaps another or a wall at the end
+    p = sim.positions
+    dist = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1)) + 10 * np.eye(60)
+    assert dist.min() > 2.0 * (1 - 1e-9) and p[:, 1].min() > 1.0 - 1e-9 and 1.0 - 1e-9 < p[:, 0].min()
+
+
+def test_free_flight_matches_a_fine_numerical_integration():
+    """A grain high above the bottom of a box shaken at α = 2 flies by the closed form; a classical RK4 with
+    h = 1e-3 cs of z'' = −g + A0ω² sin ωt (error ~h⁴ ≈ 1e-12 mm) agrees to 1e-9 mm."""
+    c = Container.from_alpha(26.0, 1.1, 2.0, 1.0)
+    sim = EventSimulation([[13.0, 40.0]], [[0.1, 0.5]], rules=collision_rules(PAPER), container=c,
+                          dt=c.period / 40, gravity=1.0)
+    sim.advance(20)  # half a period, no collision (the grain stays above 30 mm)
+    t_end = sim.time
+    a0w2, w = c.acceleration_amplitude, c.omega
+
+    def acc(t):
+        return -1.0 + a0w2 * math.sin(w * t)
+
+    z, v, t, h = 40.0, 0.5, 0.0, 1e-3
+    n = int(round(t_end / h))
+    h = t_end / n
+    for _ in range(n):
+        k1z, k1v = v, acc(t)
+        k2z, k2v = v + 0.5 * h * k1v, acc(t + 0.5 * h)
+        k3z, k3v = v + 0.5 * h * k2v, acc(t + 0.5 * h)
+        k4z, k4v = v + h * k3v, acc(t + h)
+        z += h / 6 * (k1z + 2 * k2z + 2 * k3z + k4z)
+        v += h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        t += h
+    assert sim.totals[1] + sim.totals[2] == 0
+    assert sim.positions[0, 1] == pytest.approx(z, abs=1e-9)
+    assert sim.velocities[0, 1] == pytest.approx(v, abs=1e-9)
+    assert sim.positions[0, 0] == pytest.approx(13.0 + 0.1 * t_end, abs=1e-12)
+
+
+def _brute_first_root(st, level, t0, t_max, P, n=400_001):
+    """First sign change of z(t) − level on a fine grid (the reference), or inf."""
+    ts = np.linspace(t0, t_max, n)
+    s = np.sin(P[ev.P_OMEGA] * ts)
+    tau = ts - st[0, 4]
+    z = st[0, 1] + st[0, 3] * tau - 0.5 * P[ev.P_G] * tau**2 - P[ev.P_A] * (s - st[0, 5] - P[ev.P_OMEGA] * tau * st[0, 6])
+    below = np.nonzero(z - level <= 0.0)[0]
+    below = below[below > 0]
+    return (ts[below[0]] if below.size else math.inf), ts[1] - ts[0]
+
+
+def _root_cases():
+    rng = np.random.default_rng(7)
+    cases = []
+    for alpha in (0.5, 2.0, 3.0, 20.0, 200.0):
+        for _ in range(12):  # generic flights from just above the bottom
+            cases.append((alpha, 1.0 + rng.uniform(0, 3.0), rng.uniform(-2, 2), rng.uniform(0, 10)))
+        for t0 in np.linspace(0, 4.6, 9):  # a grain at rest on the bottom (a hair above), at every phase
+            cases.append((alpha, 1.0 + 1e-12, 0.0, t0))
+    return cases
+
+
+@pytest.mark.parametrize("alpha, z0, vz0, t0", _root_cases())
+def test_bottom_root_finder_never_misses_a_root(alpha, z0, vz0, t0):
+    """First root of z(t) = d/2 against a 4·10⁵-point scan over one period: the finder's root must lie within
+    one grid step of the scan's first sign change (or both find none). Cases: generic flights, a grain at rest
+    on the bottom at every phase (as the container turns over it lifts off, or stays), α from 0.5 to 200."""
+    c = Container.from_alpha(26.0, 1.1, alpha, 1.0)
+    sim = EventSimulation([[13.0, z0]], [[0.0, vz0]], rules=collision_rules(PAPER), container=c, dt=0.1,
+                          gravity=1.0)
+    sim.st[0, 4], sim.st[0, 5], sim.st[0, 6] = t0, math.sin(c.omega * t0), math.cos(c.omega * t0)
+    t_max = t0 + c.period
+    root, stat = ev.first_root(sim.st, 0, t0, 1.0, 1.0, t_max, sim.P)
+    ref, h = _brute_first_root(sim.st, 1.0, t0, t_max, sim.P)
+    assert stat == 0
+    if math.isinf(ref):
+        assert math.isinf(root)
+    else:
+        # the finder may stop up to FTOL early, i.e. at most a grid step before the scan's first point below
+        assert ref - h - 1e-9 <= root <= ref + 1e-12
+
+
+@pytest.mark.parametrize("depth", [1e-4, 1e-6, -1e-6, -1e-4])
+def test_bottom_root_finder_grazing(depth):
+    """Grazing: a flight whose lowest point is ``depth`` below (> 0: crosses, a root) or above (< 0: misses) the
+    level. The finder sees a dip of 1e-6 mm (width ≈ 3e-3 cs) and never invents one."""
+    c = Container.from_alpha(26.0, 1.1, 2.0, 1.0)
+    sim = EventSimulation([[13.0, 5.0]], [[0.0, 1.0]], rules=collision_rules(PAPER), container=c, dt=0.1, gravity=1.0)
+    # the lowest point of the flight after it turns down: find it on a fine grid, put the level at depth from it
+    ts = np.linspace(0.0, 2 * c.period, 2_000_001)
+    tau = ts
+    z = 5.0 + tau - 0.5 * tau**2 - 1.1 * (np.sin(c.omega * ts) - c.omega * tau)
+    k = np.argmax(z)  # the apex, then use the trajectory as a dome: a roof at apex - depth is a "ceiling" level
+    level = z[k] - depth
+    root, stat = ev.first_root(sim.st, 0, 0.0, level, -1.0, 2 * c.period, sim.P)  # f = level - z >= 0
+    assert stat == 0
+    if depth > 0:
+        assert math.isfinite(root) and level - ev.flight(sim.st, 0, root, sim.P)[1] <= 1e-12
+        assert root <= ts[k]
+    else:
+        assert math.isinf(root)
+
+
+def test_overlap_and_storm_are_named_errors():
+    """An approaching overlapping pair stops the run with the grains and time; the event cap stops a grain
+    rattling in a narrow box (each an EventError, a SimulationError: CLI exit 3)."""
+    from vibrobed.simulation import SimulationError
+
+    sim = _sim([[50.0, 50.0], [51.0, 50.0]], [[1.0, 0.0], [-1.0, 0.0]])
+    with pytest.raises(EventError, match="overlap") as e:
+        sim.advance(1)
+    assert isinstance(e.value, SimulationError) and {e.value.grain, e.value.other} == {0, 1}
+    # a grain rattling elastically in a box 1e-3 mm wider than itself: ~10⁵ events in 100 cs, cap 5 per cs
+    sim = _sim([[1.0005, 50.0]], [[1.0, 0.0]], rules=CollisionRules.elastic(), width=2.001)
+    sim.max_events_per_period = 5
+    with pytest.raises(EventError, match="storm"):
+        sim.advance(2000)
+
+
+def test_hard_rest_state_removes_overlaps_of_a_full_row():
+    """A row of 13 soft disks squeezed into 13 d0 (overlaps 1e-4 mm) separates into a row of hard disks of
+    d0 (1 − 1e-4) with the bottom gap opened (tolerance: the separation's 1e-10 d0)."""
+    d = 2.0 * (1 - 1e-4)
+    x = np.linspace(1.0, 25.0, 13)
+    pos = np.column_stack([x * (1 - 1e-5) + 1e-5 * 13, np.full(13, 0.9999)])
+    hard = hard_rest_state(pos, d, 26.0, 5e-7)
+    dx = np.diff(hard[:, 0])
+    assert dx.min() >= d * (1 - 1e-10)
+    assert hard[:, 1].min() == pytest.approx(0.5 * d + 5e-7, rel=1e-12)
+    assert hard[:, 0].min() >= 0.5 * d and hard[:, 0].max() <= 26.0 - 0.5 * d

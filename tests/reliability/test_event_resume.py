@@ -1,0 +1,78 @@
+"""The event engine through the protocol: resume bit-identical, the CLI, the config switch."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from vibrobed.config import ConfigError, RunConfig, step_budget
+from vibrobed.protocol import Runner, run
+
+FAST = dict(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
+            compaction_taps=2)
+
+
+def test_resume_is_bit_identical(tmp_path):
+    """Checkpoint after 2 of 4 periods, restore into a fresh Runner and finish: every number of the result and
+    the final state equal those of the uninterrupted run (the queue is rebuilt from the state at every chunk)."""
+    c = RunConfig(**FAST)
+    whole = Runner(c)
+    whole.prepare(tmp_path / "prep")
+    while not whole.done():
+        whole.advance_period()
+    first = Runner(c)
+    first.prepare(tmp_path / "prep")
+    first.advance_period()
+    first.advance_period()
+    first.checkpoint(tmp_path / "ck.npz")
+    second = Runner(c)
+    second.restore(tmp_path / "ck.npz")
+    while not second.done():
+        second.advance_period()
+    assert np.array_equal(whole.sim.st, second.sim.st)
+    assert np.array_equal(whole.sim.tlast, second.sim.tlast)
+    a = {k: v for k, v in whole.result().summary.items() if not k.endswith("_s")}
+    b = {k: v for k, v in second.result().summary.items() if not k.endswith("_s")}
+    assert a == b
+    assert a["events"] > 0 and 0.0 <= a["tc_elastic_fraction"] <= 1.0 and a["engine"] == "event"
+
+
+def test_cli_event_run(tmp_path, capsys):
+    """``vibrobed run --engine event --tc 0.001 --periods 5`` (smaller bed) writes a result with the event keys."""
+    from vibrobed.cli import main
+
+    out = tmp_path / "run"
+    args = ["run", "--engine", "event", "--tc", "0.001", "--periods", "5", "--transient", "1", "--grains", "30",
+            "--width", "6", "--out", str(out), "--json", "--quiet"]
+    assert main(args) == 0
+    s = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert s["engine"] == "event" and s["events"] > 0 and s["events_per_s"] > 0
+    assert s["periods"] == 5 and np.isfinite(s["J"]) and s["h_cm"] > 0
+    assert (out / "result.nc").exists()
+
+
+def test_engine_switch_keeps_keys_and_refuses_other_models():
+    """engine = soft is a later default: run keys of existing configs do not change; the event engine refuses
+    models it does not implement; its steps per period do not depend on t_c."""
+    base = RunConfig()
+    assert "engine" not in json.dumps(base.key()) and base.key() == RunConfig(engine="soft").key()
+    assert RunConfig(engine="event").key() != base.key()
+    with pytest.raises(ConfigError, match="contact_law"):
+        RunConfig(engine="event", contact_law="hertz")
+    with pytest.raises(ConfigError, match="rotation"):
+        RunConfig(engine="event", rotation=True)
+    b1 = step_budget(RunConfig(engine="event", contact_time=1e-3))
+    b2 = step_budget(RunConfig(engine="event", contact_time=1e-5))
+    assert b1["steps_per_period"] == b2["steps_per_period"] == 20
+    assert b1["max_events"] == 200 * 10**8
+    assert step_budget(RunConfig(contact_time=1e-3))["steps_per_period"] > 10_000
+
+
+def test_event_run_matches_soft_preparation(tmp_path):
+    """The event run starts from the soft engine's bed at max(t_c, 0.01 cs): its rest height is that bed's to
+    within the separation and the opened gap (≈ 1e-4 d0 per layer of a 5-layer bed: 1e-3 mm)."""
+    ev = run(RunConfig(**FAST), prepared_dir=tmp_path)
+    soft = run(RunConfig(**{**FAST, "engine": "soft", "contact_time": 0.01}), prepared_dir=tmp_path)
+    assert ev["h_cm0"] == pytest.approx(soft["h_cm0"], abs=1e-3)
