@@ -11,7 +11,7 @@ fly every grain exactly in the container frame and process events in time order.
 :class:`vibrobed.simulation.Simulation`. ``advance(n)`` moves the clock to (step + n)·dt by
 processing every event up to then and flying every grain there; dt only fixes where the
 protocol looks (series, stroboscopic flux), not the accuracy. The time averages ⟨z⟩, ⟨v²⟩,
-|v_cm|² are sampled analytically at ``samples_per_period`` fixed times per period.
+``|v_cm|²`` are sampled analytically at ``samples_per_period`` fixed times per period.
 
 Only the paper's model is supported: equal disks, the linear law with the viscous
 tangential dashpot, no rotation (the config refuses other combinations).
