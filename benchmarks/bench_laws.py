@@ -156,9 +156,10 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     skip = set(filter(None, a.skip.split(",")))
 
-    import vibrobed  # noqa: PLC0415
     from lammps_laws import MODELS, contact_model  # noqa: PLC0415
     from lammps_reference import lammps_available  # noqa: PLC0415
+
+    import vibrobed  # noqa: PLC0415
     from vibrobed import ContactParameters  # noqa: PLC0415
     from vibrobed.contact.model import ContactModel  # noqa: PLC0415
 

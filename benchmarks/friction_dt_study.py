@@ -25,6 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import lammps_laws as L  # noqa: E402
+
 from vibrobed import Container, Simulation  # noqa: E402
 from vibrobed.contact.model import ContactModel  # noqa: E402
 

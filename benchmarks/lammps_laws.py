@@ -447,7 +447,7 @@ def section_beds(names, tcs, seeds, transient, periods, integrator="gear5", dt_f
     print(f"   {transient} periods discarded, then {periods} measured (J: phase-0 samples, cells of d0, container frame; "
           f"h_cm, v0: 20 samples a period); vibrobed {integrator}, LAMMPS velocity Verlet, same dt = t_c/{dt_fraction:g}"
           + ("" if "lammps" in codes else "; vibrobed only"))
-    print(f"   mean ± s.e. over seeds; z = (LAMMPS − vibrobed)/sqrt(se_v² + se_L²)")
+    print("   mean ± s.e. over seeds; z = (LAMMPS − vibrobed)/sqrt(se_v² + se_L²)")
     print(f"{'model':>16} {'t_c':>7} {'dt':>9} {'obs':>5} {'vibrobed':>17} {'LAMMPS':>17} {'z':>6}   per-seed vibrobed | LAMMPS")
     for name in names:
         for t_c in tcs:
