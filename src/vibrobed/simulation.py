@@ -118,9 +118,10 @@ class Simulation:
         self.container = container
         self._set_model(contact, clip_normal)
         self.poly = diameters is not None
-        self.has_history = self.model.coulomb or self.model.law == "walton_braun"
+        self.has_history = self.model.has_history
         self._set_grains(diameters)
-        self._kernels = engine.make_kernels(self.model.law_id, self.model.coulomb, self.rotation, self.poly)
+        self._kernels = engine.make_kernels(self.model.law_id, self.model.coulomb, self.rotation, self.poly,
+                                            self.has_history)
         self._kernel = getattr(self._kernels, integrator)
         self._params = self._make_params()
         cap_pairs = 8 * n + 16

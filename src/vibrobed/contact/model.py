@@ -13,7 +13,7 @@ import importlib
 import math
 from dataclasses import dataclass
 
-from .registry import LAW_MODULES, LAW_NAMES, law_id
+from .registry import LAW_NAMES, law_id
 
 DEFAULT_TANGENTIAL_STIFFNESS_RATIO = 2.0 / 7.0
 
@@ -21,7 +21,7 @@ DEFAULT_TANGENTIAL_STIFFNESS_RATIO = 2.0 / 7.0
 def law_module(name: str):
     """The module of law ``name`` (it defines ``constants``, ``contacts``, ``derived`` and the compiled law)."""
     law_id(name)
-    return importlib.import_module(f".{LAW_MODULES[name]}", __package__)
+    return importlib.import_module(f".{name}", __package__)
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,11 @@ class ContactModel:
     @property
     def coulomb(self) -> bool:
         return self.friction is not None
+
+    @property
+    def has_history(self) -> bool:
+        """Per-contact history to keep: the Coulomb spring, or what the law's module declares (``HISTORY``)."""
+        return self.coulomb or bool(law_module(self.law).HISTORY)
 
     def constants(self) -> dict[str, float]:
         """The law's kernel constants (``kn``, ``kn_wall``, ``k2_ratio``, ``cn``, ``cn_wall``, ``ct``, ``ct_wall``)."""

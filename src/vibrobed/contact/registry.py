@@ -7,9 +7,8 @@ specialised: the id is a compile-time constant of each kernel, so the law's bran
 folded away and no runtime test on the law sits in the hot loop.
 """
 
-LAWS = {"linear": 0, "hertz": 1, "walton_braun": 2}
+LAWS = {"linear": 0, "hertz": 1, "walton_braun": 2}  # name (= module of vibrobed.contact) → kernel id
 LAW_NAMES = tuple(LAWS)
-LAW_MODULES = {"linear": "linear", "hertz": "hertz", "walton_braun": "walton_braun"}
 
 
 def law_id(name: str) -> int:

@@ -29,9 +29,10 @@ import numpy as np
 
 from .._jit import njit
 from ..contact import hertz, linear, walton_braun
+from ..contact.registry import LAWS
 from .layout import ERR_OVERLAP
 
-LINEAR, HERTZ, WALTON_BRAUN = 0, 1, 2
+LINEAR, HERTZ, WALTON_BRAUN = LAWS["linear"], LAWS["hertz"], LAWS["walton_braun"]
 
 
 @njit(cache=True, error_model="numpy", inline="always")

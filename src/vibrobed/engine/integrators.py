@@ -49,7 +49,7 @@ from .._jit import njit
 from .drive import g_eff
 from .forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
 from .fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
-from .generic import WALTON_BRAUN, carry_history, generic_pair_forces, generic_wall_forces, save_history
+from .generic import LINEAR, carry_history, generic_pair_forces, generic_wall_forces, save_history
 from .layout import ERR_CAPACITY
 from .neighbours import build_pairs
 
@@ -98,14 +98,14 @@ def _rebuild(hist_on, x, z, p, lists, grains, report):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, friction, rotation, poly, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains, acc, report,
-                 npc, nw):
+def _step_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains, acc,
+                 report, npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
     alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
-    contacts, wall contacts); on an error the previous counts."""
-    hist_on = friction or law == WALTON_BRAUN
-    fast = law == 0 and not friction and not rotation and not poly
+    contacts, wall contacts); on an error the previous counts. ``hist_on``: the model keeps
+    per-contact history (Coulomb friction, or a law whose module says ``HISTORY``)."""
+    fast = law == LINEAR and not friction and not rotation and not poly
     if alarm:
         classify_escape(x, z, p.width, report)
     if report[0].status != 0:
@@ -325,7 +325,7 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool):
+def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
@@ -350,7 +350,7 @@ def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool):
             alarm = _PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, friction, rotation, poly, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+            npc, nw = _step_forces(law, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -383,7 +383,7 @@ def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool):
     return run
 
 
-def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool):
+def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
@@ -402,7 +402,7 @@ def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool):
             alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, friction, rotation, poly, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+            npc, nw = _step_forces(law, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -435,7 +435,7 @@ def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool):
     return run
 
 
-def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool):
+def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def accelerations_at(g, vel, t, p, lists, grains, acc, report):
         """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
@@ -445,7 +445,7 @@ def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool):
         acc[1, :] = g_eff(p, t)
         om = vel[vel.shape[0] - 1]
         # as after an alarm: classify an escaped or NaN grain, else build the list
-        npc, nw = _step_forces(law, friction, rotation, poly, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+        npc, nw = _step_forces(law, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
                                p, lists, grains, acc, report, 0, 0)
         ftz_exit(old)
         _report(report, 0, npc, nw, 0, lists)
@@ -454,11 +454,11 @@ def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool):
 
 
 @cache
-def make_kernels(law: int, friction: bool, rotation: bool, poly: bool) -> SimpleNamespace:
+def make_kernels(law: int, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
     """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
     ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
     ``accelerations_at``. Compiled on first use, then cached on disk."""
-    key = (int(law), bool(friction), bool(rotation), bool(poly))
+    key = (int(law), bool(friction), bool(rotation), bool(poly), bool(history))
     return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
                            accelerations_at=_make_accelerations(*key))
 
