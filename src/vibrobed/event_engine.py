@@ -27,7 +27,7 @@ import numpy as np
 from .container import Container
 from .engine import event as ev
 from .params import ContactParameters
-from .simulation import ChunkStats, SimulationError
+from .simulation import ChunkStats, SimulationError, TimeAverages
 
 DEFAULT_SAMPLES_PER_PERIOD = 2000
 OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error
@@ -84,7 +84,7 @@ def collision_rules(p: ContactParameters) -> CollisionRules:
     )
 
 
-class EventSimulation:
+class EventSimulation(TimeAverages):
     """Hard disks in a (possibly shaken) box, advanced event by event.
 
     Parameters
@@ -292,15 +292,6 @@ class EventSimulation:
         self.obs[:] = 0.0
         sdt = self.P[ev.P_SAMPLE_DT]
         self.sample_k[0] = int(math.floor(self.time / sdt + 1e-9)) + 1
-
-    def accumulated(self) -> np.ndarray:
-        return self.obs[:3].copy()
-
-    def averages(self) -> dict[str, float]:
-        n = self.obs[0]
-        if n == 0:
-            return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}
-        return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
         """The whole event state (the queue is rebuilt from it at every ``advance``)."""

@@ -57,7 +57,24 @@ class ChunkStats:
         return self.pair_contacts + self.wall_contacts
 
 
-class Simulation:
+class TimeAverages:
+    """The time averages both engines accumulate in ``obs`` = [samples, Σ⟨z⟩, Σ⟨v²⟩, Σ|v_cm|²]."""
+
+    obs: np.ndarray
+
+    def accumulated(self) -> np.ndarray:
+        """The running sums behind :meth:`averages`: [samples, Σ⟨z⟩, Σ⟨v²⟩] (for block averages)."""
+        return self.obs[:3].copy()
+
+    def averages(self) -> dict[str, float]:
+        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ``⟨|v_cm|²⟩``."""
+        n = self.obs[0]
+        if n == 0:
+            return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}
+        return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
+
+
+class Simulation(TimeAverages):
     """Disks in a box, integrated by Gear-5 (default) or velocity Verlet, with any contact model.
 
     Parameters
@@ -308,17 +325,6 @@ class Simulation:
 
     def reset_averages(self) -> None:
         self.obs[:] = 0.0
-
-    def accumulated(self) -> np.ndarray:
-        """The running sums behind :meth:`averages`: [samples, Σ⟨z⟩, Σ⟨v²⟩] (for block averages)."""
-        return self.obs[:3].copy()
-
-    def averages(self) -> dict[str, float]:
-        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ``⟨|v_cm|²⟩``."""
-        n = self.obs[0]
-        if n == 0:
-            return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}
-        return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
         """Everything needed to continue bit-identically (for checkpoints): the Gear or
