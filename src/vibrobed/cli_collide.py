@@ -25,7 +25,7 @@ def model_from(args):
     """The checked contact settings of the flags (no vibration or step budget is involved), and
     the ContactModel they make."""
     from .config import FIELDS, check_settings, contact_parameters_or_error
-    from .contact.model import ContactModel
+    from .protocol import contact_model
 
     data = {"restitution": args.eps, "contact_time": args.tc, "wall_factor": args.wall_factor}
     for field in list(LAW_FLAGS) + ["rotation"]:
@@ -34,13 +34,8 @@ def model_from(args):
             data[field] = v
     s = {k: f.default for k, f in FIELDS.items()} | check_settings(**data)
     contact_parameters_or_error(s["restitution"], s["contact_time"], s["wall_factor"])  # K within the float range
-    model = ContactModel(
-        law=s["contact_law"], restitution=s["restitution"], contact_time=s["contact_time"],
-        wall_factor=s["wall_factor"], tangential_ratio=s["tangential_ratio"], reference_velocity=s["reference_velocity"],
-        friction=s["friction_coefficient"], tangential_stiffness_ratio=s["tangential_stiffness_ratio"],
-        rotation=s["rotation"], diameter_spread=s["diameter_spread"],
-    )
-    return argparse.Namespace(**s), model
+    cfg = argparse.Namespace(**s)  # the settings a run would have: the same mapping to a ContactModel
+    return cfg, contact_model(cfg)
 
 
 def cmd_collide(args) -> int:
