@@ -45,6 +45,9 @@ CHECKPOINT = "checkpoint.npz"
 CONFIG_FILE = "config.toml"
 AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
+# the pair list and the contacts' history in a Simulation state: stored with a settled bed whose
+# contacts keep history, so that shaking starts from the same springs with or without the cache
+LIST_STATE = ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")
 
 
 def contact_parameters(config: RunConfig) -> ContactParameters:
@@ -148,7 +151,7 @@ class Runner:
             with np.load(cache, allow_pickle=False) as z:
                 state = {"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)}
                 if "pair_hist" in z.files:  # the contacts' history (friction springs) of the settled bed
-                    state.update({k: z[k] for k in ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")})
+                    state.update({k: z[k] for k in LIST_STATE})
                 sim.set_state(state)
                 self.settled, self.settle_time = bool(z["settled"]), float(z["settle_time"])
         else:
@@ -166,7 +169,7 @@ class Runner:
                 arrays = {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
                           "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)}
                 if sim.has_history:  # carried into the shaking phase by grain pair, as without the cache
-                    arrays.update({k: st[k] for k in ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")})
+                    arrays.update({k: st[k] for k in LIST_STATE})
                 atomic_savez(cache, arrays)
         self.settle_seconds = time.perf_counter() - t0
         self.h_cm0 = sim.mean_height()
