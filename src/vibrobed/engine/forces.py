@@ -59,19 +59,18 @@ def wall_candidates(x, z, rad, skin, width, cand, counts):
     counts[2] = n - counts[0] - counts[1]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
 def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p):
     """Add the wall forces on the candidate grains (:func:`wall_candidates`) to ax, az;
     return the number of wall contacts."""
-    return _wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p.kn_wall, p.cn_wall, p.ct_wall, p.side_factor,
-                        0.5 * p.diam, p.width, p.floor)
-
-
-@njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
-def _wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, k, dn, dt_, side, rad, width, floor):
-    dn_w = side * dn
-    dt_w = side * dt_
-    right = width - rad
+    k = p.kn_wall
+    dn = p.cn_wall
+    dt_ = p.ct_wall
+    floor = p.floor
+    rad = 0.5 * p.diam
+    dn_w = p.side_factor * dn
+    dt_w = p.side_factor * dt_
+    right = p.width - rad
     n_left = counts[0]
     n_side = n_left + counts[1]
     n_all = n_side + counts[2]
