@@ -43,7 +43,6 @@ from __future__ import annotations
 from functools import cache
 from types import SimpleNamespace
 
-import numpy as np
 
 from .._jit import njit
 from .drive import g_eff
@@ -464,4 +463,3 @@ def make_kernels(law: int, friction: bool, rotation: bool, poly: bool, history: 
 
 
 INTEGRATORS = ("gear5", "verlet")
-_ = np
