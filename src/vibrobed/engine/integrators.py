@@ -43,7 +43,6 @@ from __future__ import annotations
 from functools import cache
 from types import SimpleNamespace
 
-
 from .._jit import njit
 from .drive import g_eff
 from .forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
