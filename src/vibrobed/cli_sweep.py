@@ -131,7 +131,7 @@ def cmd_reproduce(args) -> int:
     if args.max_seeds is not None and (isinstance(args.max_seeds, str) or not args.settle):
         raise UsageError(f"--max-seeds: takes a whole number of seeds >= 3, with --settle (got {args.max_seeds!r})")
     report = reproduce(out, quick=args.quick, scheduler=args.scheduler, workers=workers, progress=not args.quiet,
-                       settle=args.settle, max_seeds=args.max_seeds or 12)
+                       settle=args.settle, max_seeds=args.max_seeds or 12, beyond=args.beyond)
     print(f"wrote {report} and {report.with_suffix('.html')}")
     verdicts = json.loads((out / "verdicts.json").read_text())
     for k, v in verdicts.items():
@@ -166,4 +166,6 @@ def add_parsers(sub) -> None:
     r.add_argument("--settle", action="store_true",
                    help="add seeds in rounds of 3 to the sweeps of undecided claims (group-sequential design)")
     r.add_argument("--max-seeds", type=_int_or_text, default=None, help="with --settle: at most this many seeds (12)")
+    r.add_argument("--beyond", action="store_true",
+                   help="also run the experiments beyond the paper (preparation, preparation-onsets, models)")
     r.set_defaults(func=cmd_reproduce)

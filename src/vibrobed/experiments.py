@@ -24,7 +24,10 @@ QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
 BEYOND = ("models", "preparation", "preparation-onsets")  # beyond the paper (not part of ``reproduce``'s five)
-REALISTIC_TC = 0.001  # t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic (SPEC §13)
+# t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (SPEC §13). The full
+# Fig. 1 and Fig. 4 sweeps add it to the paper's grid; the claims are judged on the paper's grid
+# alone (their rules name its t_c), and the report gives the realistic point a section of its own.
+REALISTIC_TC = 0.001
 MODELS_CONTACT_TIMES = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
 # The five contact models of the paper's open question (SPEC §11). Friction with rotation uses
 # dt = t_c/200: at t_c/50 the tangential slip at the 20× side walls is not resolved (Hertz with
@@ -55,13 +58,13 @@ def experiment(name: str, quick: bool = False) -> SweepSpec:
     seeds = SEEDS
     if name == "fig1":
         alphas = [0.5, 1.0, 2.0, 3.0] if quick else FIG1_ALPHAS
-        tcs = [0.141, 0.0316, 0.00316] if quick else FIG1_CONTACT_TIMES
+        tcs = [0.141, 0.0316, 0.00316] if quick else [*FIG1_CONTACT_TIMES, REALISTIC_TC]
         return SweepSpec("fig1", base, {"contact_time": tcs, "alpha": alphas}, seeds, figure="fig1")
     if name in ("fig2", "fig3"):
         tcs = FIG2_CONTACT_TIMES if name == "fig2" else FIG3_CONTACT_TIMES
         return SweepSpec(name, {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure=name)
     if name == "fig4":
-        tcs = [0.00316, 0.01, 0.0316, 0.1, 0.316] if quick else FIG4_CONTACT_TIMES
+        tcs = [0.00316, 0.01, 0.0316, 0.1, 0.316] if quick else MODELS_CONTACT_TIMES
         return SweepSpec("fig4", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="fig4")
     if name == "walls":
         return SweepSpec("walls", {**base, "alpha": 2.0}, {"wall_factor": WALL_FACTORS, "contact_time": FIG3_CONTACT_TIMES},

@@ -95,7 +95,7 @@ def onset_table(ds, min_rise: float, var: str = "J") -> dict[float, Onset]:
     """α_c(t_c) for every t_c of a sweep with dims (contact_time, alpha, seed)."""
     out = {}
     for tc in sorted(ds["contact_time"].values.tolist(), reverse=True):
-        da = ds[var].sel(contact_time=tc).sortby("alpha").transpose("alpha", "seed")
+        da = ds[var].sel(contact_time=tc).dropna("alpha", how="all").sortby("alpha").transpose("alpha", "seed")
         out[float(tc)] = onset_of(da["alpha"].values, da.values, min_rise)
     return out
 
@@ -119,8 +119,9 @@ def bisection_alpha(alphas, onset: Onset) -> float | None:
 
 def plot_onsets(table: dict[float, Onset], ax=None, alphas=None):
     """The onset curve α_c(t_c) with its 90 % intervals (an open interval: an arrow up; no onset: a
-    triangle at the bottom of its interval) and, given the grid ``alphas``, the grid interval
-    that holds each α_c as a grey bar (the uncertainty the interpolation leaves). Returns the axes."""
+    triangle at the bottom of its interval) and, given the grid ``alphas`` (one list, or {t_c: list}
+    where bisection refined some rows), the grid interval that holds each α_c as a grey bar (the
+    uncertainty the interpolation leaves). Returns the axes."""
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -128,7 +129,8 @@ def plot_onsets(table: dict[float, Onset], ax=None, alphas=None):
     tcs = np.array(sorted(table))
     for k, tc in enumerate(tcs):
         o = table[tc]
-        br = grid_bracket(alphas, o) if alphas is not None else None
+        grid = alphas.get(tc) if isinstance(alphas, dict) else alphas
+        br = grid_bracket(grid, o) if grid is not None else None
         if br is not None:
             ax.plot([tc, tc], br, color="0.75", lw=8, solid_capstyle="butt", zorder=0,
                     label="grid interval holding α_c" if k == 0 else None)

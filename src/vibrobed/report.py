@@ -482,11 +482,23 @@ def _sweep(out: Path, name: str):
     return load_sweep(out / name) if p.exists() else None
 
 
+def paper_grid(ds):
+    """``ds`` without the realistic t_c (0.001 cs) that the full Fig. 1 and Fig. 4 sweeps add to the paper's
+    grid: the claims' rules were written for the paper's t_c (claim 2's smallest t_c is the paper's 0.00316 cs),
+    so they are judged on those alone; :func:`realistic_blocks` reports the added point."""
+    from .experiments import REALISTIC_TC
+
+    if ds is None or "contact_time" not in ds.dims:
+        return ds
+    keep = [t for t in ds["contact_time"].values.tolist() if not math.isclose(t, REALISTIC_TC)]
+    return ds.sel(contact_time=keep) if 0 < len(keep) < ds.sizes["contact_time"] else ds
+
+
 def evaluate(out: str | Path) -> list[Verdict]:
-    """The verdicts of claims 1–6 from the sweeps in ``out`` (``out/fig1`` … ``out/walls``)."""
+    """The verdicts of claims 1–6 from the sweeps in ``out`` (``out/fig1`` … ``out/walls``), on the paper's t_c."""
     out = Path(out)
-    fig1 = _sweep(out, "fig1")
-    fig4 = _sweep(out, "fig4")
+    fig1 = paper_grid(_sweep(out, "fig1"))
+    fig4 = paper_grid(_sweep(out, "fig4"))
     fr = fractions_dataset(out / "fig2") if (out / "fig2" / "sweep.nc").exists() else None
     return [claim1(fig1), claim2(fig1), claim3(fig4), claim4(fr), claim5(fig4), claim6(_sweep(out, "walls"))]
 
@@ -617,6 +629,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
         if v.claim == 2 and "min_rise" in v.data:
             b += _onset_blocks(out, v.data["min_rise"])
+    b += realistic_blocks(out)
     b += preparation_blocks(out)
     b += beyond_blocks(out)
     return b
@@ -625,14 +638,16 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
 def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
     """Onsets with bootstrap intervals (:mod:`vibrobed.onsets`); beside claim 2's verdict, which they do not change."""
     from .onsets import LEVEL, N_BOOT, bisection_alpha, grid_bracket, onset_table, plot_onsets
+    from .settle import merged_fig1
 
     ds = _sweep(out, "fig1")
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return []
+    ds = merged_fig1(out)  # with the bisection points near the onsets, where they were run
     table = onset_table(ds, min_rise)
-    alphas = sorted(ds["alpha"].values.tolist())
-    rows = []
+    rows, grids = [], {}
     for tc, o in table.items():
+        alphas = grids[tc] = sorted(ds["J"].sel(contact_time=tc).dropna("alpha", how="all")["alpha"].values.tolist())
         nxt, br = bisection_alpha(alphas, o), grid_bracket(alphas, o)
         rows.append([f"{tc:g}", "none in the grid" if o.value is None else f"{o.value:.3g}", o._interval(),
                      "—" if br is None else f"({br[0]:g}, {br[1]:g}]", str(o.n_seeds),
@@ -640,7 +655,7 @@ def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.6, 4.0))
-    plot_onsets(table, ax=ax, alphas=alphas)
+    plot_onsets(table, ax=ax, alphas=grids)
     fig.tight_layout()
     fig.savefig(out / "fig1" / "onsets.png", dpi=120)
     plt.close(fig)
@@ -654,17 +669,88 @@ def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
               f"crossing in about 60 % of studies (86 % with 8 seeds), so read these intervals as lower bounds on the "
               f"uncertainty. Where J jumps between two grid points the seeds agree on the crossing and the interval is "
               f"narrow, but the interpolation across the grid interval is then the larger uncertainty: the grid "
-              f"interval column (grey bars in the figure) bounds it. The last column is the α a refined grid should "
-              f"run next (the midpoint of that interval)."),
+              f"interval column (grey bars in the figure) bounds it; the settled reproduction narrows it by bisection "
+              f"(the sweep `fig1-refine`: the midpoint of that interval, run with the row's seeds, twice). The last "
+              f"column is the α a further bisection would run."),
         ("table", ["t_c [cs]", "α_c", f"{100 * LEVEL:.0f} % interval", "grid interval", "seeds", "resamples without onset",
                    "next α (bisection)"], rows),
         ("img", "fig1/onsets.png", "The onset curve α_c(t_c), with the bootstrap intervals of the table."),
     ]
 
 
+REALISTIC_RULE = (f"The paper calls t_c ≈ 0.001 cs realistic (steel) and stops at 0.00316 cs; the full Fig. 1 and Fig. 4 "
+                  f"sweeps add 0.001 cs, which the claims above leave out (their rules name the paper's grid). Three "
+                  f"extrapolations of the paper's conclusions, stated before the runs, each by the {K:g}-s.e. rule: "
+                  f"(i) J(α = 2) at 0.001 cs lies below J at 0.00316 cs (claim 3 goes on); (ii) σ at 0.001 cs exceeds "
+                  f"{SIGMA_BIG:g} (claim 5's σ ≫ 1 at the realistic t_c); (iii) the onset α_c at 0.001 cs is no earlier "
+                  f"than at 0.00316 cs: its bootstrap interval's upper end, or 'none in the grid', at or above the "
+                  f"0.00316 cs value (claim 2 goes on). These are judged at the first round's seeds (not settled).")
+
+
+def realistic_blocks(out: Path) -> list[tuple]:
+    """The realistic contact time t_c = 0.001 cs against the paper's smallest, or "not yet run"."""
+    from .experiments import REALISTIC_TC
+    from .onsets import onset_table
+
+    b: list[tuple] = [("h2", f"The realistic contact time, t_c = {REALISTIC_TC:g} cs"), ("p", "**Rule.** " + REALISTIC_RULE)]
+    fig4, fig1 = _sweep(out, "fig4"), _sweep(out, "fig1")
+
+    def has(ds):
+        return ds is not None and "contact_time" in ds.dims and any(
+            math.isclose(t, REALISTIC_TC) for t in ds["contact_time"].values.tolist())
+
+    if not has(fig4) and not has(fig1):
+        b.append(("p", f"Not yet run: neither the fig4 nor the fig1 sweep holds t_c = {REALISTIC_TC:g} cs."))
+        return b
+    rows = []
+    small = None
+    if has(fig4):
+        tcs = sorted(fig4["contact_time"].values.tolist())
+        small = next(t for t in tcs if not math.isclose(t, REALISTIC_TC))
+        pick = {t: fig4.sel(contact_time=t) for t in (REALISTIC_TC, small)}
+        jr, js = stat_of(pick[REALISTIC_TC]["J"].values), stat_of(pick[small]["J"].values)
+        sr = stat_of(pick[REALISTIC_TC]["sigma"].values)
+        c1, c2 = greater(js, jr, K), greater(sr, constant(SIGMA_BIG), K)
+        rows.append([f"(i) J(α = 2): {REALISTIC_TC:g} below {small:g} cs", f"{jr.text()} vs {js.text()}", c1.text(),
+                     f"**{c1.verdict}**"])
+        rows.append([f"(ii) σ({REALISTIC_TC:g} cs) > {SIGMA_BIG:g}",
+                     f"σ = {sr.text()} (at {small:g} cs: {stat_of(pick[small]['sigma'].values).text()})", c2.text(),
+                     f"**{c2.verdict}**"])
+    if has(fig1):
+        mean_all = paper_grid(fig1)["J"].mean("seed", skipna=True).values
+        jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
+        table = onset_table(fig1, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0)
+        real = next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
+        others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
+        ref_tc = min(others) if others else None
+        ref = table[ref_tc] if ref_tc is not None else None
+        if real is not None and ref is not None:
+            if ref.value is None:
+                v = AMBIGUOUS if real.value is not None else REPRODUCED
+            elif real.value is None:
+                v = REPRODUCED
+            elif real.hi >= ref.value:
+                v = REPRODUCED
+            else:
+                v = NOT_REPRODUCED
+            rows.append([f"(iii) onset α_c: {REALISTIC_TC:g} no earlier than {ref_tc:g} cs",
+                         f"{real.text()} vs {ref.text()}", "bootstrap interval", f"**{v}**"])
+    b.append(("table", ["extrapolation", "values (mean ± s.e.; α_c [90 % interval])", "margin", "verdict"], rows))
+    b.append(("p", "Fig. 1 and Fig. 4 above show the point (the leftmost t_c of Fig. 4; its own curve in Fig. 1)."))
+    return b
+
+
 BEYOND_RULE = ("Each contact model of the experiment `models` (α = 2, the t_c of Fig. 4 and the realistic 0.001 cs) is "
                "judged by the rules of claims 3 and 5 exactly as stated above for the paper's model, fixed before its "
                "data: does J still fall with t_c, and does its rise still coincide with σ dropping below about 1?")
+
+
+def _unfinished(ds) -> str:
+    """'' when every run of ``ds`` that was asked for has finished (ok or failed), else 'k of n runs finished'."""
+    st = ds["status"].values.ravel().tolist()
+    asked = [x for x in st if x != "not asked"]
+    done = sum(x in ("ok", "failed") for x in asked)
+    return "" if done == len(asked) else f"{done} of {len(asked)} runs finished"
 
 
 def beyond_blocks(out: Path) -> list[tuple]:
@@ -679,6 +765,10 @@ def beyond_blocks(out: Path) -> list[tuple]:
             rows.append([label, "not yet run", "not yet run", "—"])
             continue
         sub = ds.sel(variant=label)
+        unfinished = _unfinished(sub)
+        if unfinished:
+            rows.append([label, f"not yet run ({unfinished})", f"not yet run ({unfinished})", "—"])
+            continue
         v3, v5 = claim3(sub), claim5(sub)
         n = int((sub["status"] == "ok").sum("seed").min())
         rows.append([label, f"**{v3.verdict}**", f"**{v5.verdict}**", str(n)])
@@ -710,7 +800,8 @@ def preparation_blocks(out: Path) -> list[tuple]:
     def sub(ds, label):
         if ds is None or "variant" not in ds.dims or label not in ds["variant"].values.tolist():
             return None
-        return ds.sel(variant=label)
+        one = ds.sel(variant=label)
+        return None if _unfinished(one) else one
 
     rows, onset_rows = [], []
     for claim, fn, src in ((2, claim2, grid), (3, claim3, at2), (5, claim5, at2)):
@@ -862,16 +953,24 @@ def _tiny_models() -> dict:
     return {k: {**v, "dt_fraction": min(v.get("dt_fraction", 50.0), 100.0)} for k, v in MODELS.items()}
 
 
+def _count_finished(runs: Path) -> int:
+    from .results import is_finished
+
+    return sum(1 for d in runs.iterdir() if d.is_dir() and is_finished(d)) if runs.exists() else 0
+
+
 def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: str | None = None,
               workers: int | None = None, *, specs=None, progress: bool = True, mode: str | None = None,
-              settle: bool = False, max_seeds: int = 12) -> Path:
+              settle: bool = False, max_seeds: int = 12, beyond: bool = False) -> Path:
     """Run fig1, fig2, fig3, fig4 and walls into ``out/<name>/`` (shared runs in ``out/runs``), plot, report.
 
     ``specs``: replace the experiments (a dict name → SweepSpec, or a list of SweepSpecs);
     claims are judged from the sweeps named fig1 … walls. Finished runs are reused, so an
     interrupted reproduction resumes. With ``settle``, seeds are then added in rounds to the
-    sweeps of undecided claims, up to ``max_seeds`` (:mod:`vibrobed.settle`). Returns the path
-    of ``REPORT.md``.
+    points of undecided claims, up to ``max_seeds``, and the onsets are bisected
+    (:mod:`vibrobed.settle`). With ``beyond``, the experiments beyond the paper (``preparation``,
+    ``preparation-onsets``, ``models``) run too, into ``out/<name>/`` on the same runs directory.
+    Returns the path of ``REPORT.md``.
     """
     from .experiments import NAMES, experiment
     from .plots import plot_sweep
@@ -894,6 +993,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     # every point of every experiment on one executor, so both cores stay busy to the end
     runs = out / "runs"
     computed[0] = run_configs(configs, runs, scheduler=scheduler, workers=workers, progress=progress, desc="reproduce")
+    phases = {"first round": time.perf_counter() - t0}
     total = 0
     for name, spec in specs.items():
         write_spec(spec, out / name, runs)
@@ -904,13 +1004,39 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     if settle:
         from .settle import settle as settle_rounds
 
+        t1 = time.perf_counter()
         settled = settle_rounds(out, specs, max_seeds=max_seeds, scheduler=scheduler, workers=workers, progress=progress)
         computed[0] += settled["computed"]
-    for name in specs:
+        phases["settle rounds"] = time.perf_counter() - t1
+        if "fig1" in specs and "alpha" in specs["fig1"].grid:
+            from .settle import REFINE, refine_onsets
+
+            n0 = _count_finished(out / "runs")
+            settled["bisection"] = {f"{tc:g}": a for tc, a in refine_onsets(
+                out, specs["fig1"], scheduler=scheduler, workers=workers, progress=progress).items()}
+            computed[0] += _count_finished(out / "runs") - n0
+            if (out / REFINE / "sweep.nc").exists():
+                total += int((_sweep(out, REFINE)["status"] != "not asked").sum())
+            phases["onset bisection"] = time.perf_counter() - t1 - phases["settle rounds"]
+    beyond_names = []
+    if beyond:
+        from .experiments import BEYOND
+        from .sweep import run_sweep
+
+        n0 = _count_finished(out / "runs")
+        for name in sorted(BEYOND, key=lambda n: n == "models"):  # the settled reproduction's parts first
+            spec = experiment(name, quick)
+            ds = run_sweep(spec, out / name, scheduler=scheduler, workers=workers, progress=progress, runs_dir=runs)
+            total += int(ds["status"].size)
+            failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
+            beyond_names.append(name)
+        computed[0] += _count_finished(out / "runs") - n0
+        phases["beyond the paper"] = time.perf_counter() - t0 - sum(phases.values())
+    for name in [*specs, *beyond_names]:
         plot_sweep(out / name)
     wall = time.perf_counter() - t0
     per_run: dict[str, float] = {}  # runs shared between sweeps count once
-    for name in specs:
+    for name in [*specs, *beyond_names]:
         ds = _sweep(out, name)
         if ds is not None:
             for key, w in zip(ds["run_key"].values.ravel(), ds["wall_time_s"].values.ravel()):
@@ -920,7 +1046,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     argv = " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "vibrobed" else ""
     meta = {
         "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": total - computed[0],
-        "run_seconds": run_seconds, "scheduler": scheduler, "workers": workers, "failed": failed,
+        "run_seconds": run_seconds, "phases_s": phases, "scheduler": scheduler, "workers": workers, "failed": failed,
         "machine": machine_info(), "command": f"vibrobed {argv}" if argv else "vibrobed.report.reproduce(...)",
     }
     if settled is not None:

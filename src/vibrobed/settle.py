@@ -1,28 +1,82 @@
 """The settled reproduction: seeds added in rounds until every claim is decided (SPEC §13).
 
 ``vibrobed reproduce --settle [--max-seeds K]``. After the first round (3 seeds at every
-point) each claim is judged with the margins of the group-sequential design of
-:mod:`vibrobed.sequential` for look 1; a decided claim (reproduced or not reproduced)
-stops there. The sweeps that feed an undecided claim get 3 more seeds at every point (the
-whole sweep: claims 1–5 use trends over all its points), and the claims still open are
-judged again at the next look, up to K seeds. The runs of every round go to the shared
-``runs`` directory, so a killed settle loses only the runs in flight and resumes.
+point) each claim's parts are judged with the margins of the group-sequential design of
+:mod:`vibrobed.sequential` for look 1. A part that is decided (reproduced or not reproduced)
+keeps that verdict; a claim is decided when all its parts are, or when one is decided "not
+reproduced". The undecided parts get 3 more seeds at exactly the points that feed them
+(:func:`feeds`: a part named for one t_c is fed by that t_c's points, any other part by every
+point of its sweep on the paper's grid), and are judged again at the next look, up to K
+seeds. The realistic t_c = 0.001 cs is not on the paper's grid, so it feeds no claim and gets
+no seeds here. The runs of every round go to the shared ``runs`` directory, so a killed
+settle loses only the runs in flight and resumes: the rounds are recomputed from the same
+runs and reach the same decisions.
+
+:func:`refine_onsets` then bisects the α grid of Fig. 1 near each onset (the sweep
+``fig1-refine``), with the seeds each t_c's row has finished at every α.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import re
 from pathlib import Path
 
-from .sequential import DEFAULT_MAX_SEEDS, ROUND, boundary, describe, looks
+from .sequential import DEFAULT_MAX_SEEDS, boundary, describe, looks
 
 CLAIM_SWEEPS = {1: ("fig1",), 2: ("fig1",), 3: ("fig4",), 4: ("fig2",), 5: ("fig4",), 6: ("walls",)}
 SETTLE_FILE = "settle.json"
+REFINE = "fig1-refine"  # the bisection points of the onsets (sweep directory and name)
+REFINE_LEVELS = 2  # bisections per onset: the grid interval that holds α_c shrinks fourfold
+_TC = re.compile(r"t_c = ([0-9.]+(?:e-?[0-9]+)?)")
+
+
+def feeds(part: str, coords: dict) -> bool:
+    """Whether the grid point ``coords`` feeds the claim part named ``part``: a part named for one t_c
+    ("large t_c = 0.141", "t_c = 0.222: lower half convects") is fed by that t_c's points, any other part
+    (a trend over the sweep) by all; the realistic t_c feeds none (the claims leave it out)."""
+    from .experiments import REALISTIC_TC
+
+    tc = coords.get("contact_time")
+    if tc is not None and math.isclose(tc, REALISTIC_TC):
+        return False
+    m = _TC.search(part)
+    return m is None or tc is None or math.isclose(tc, float(m.group(1)), rel_tol=1e-6)
+
+
+def seeds_at(spec, point: dict) -> list[int]:
+    """The seeds ``spec`` asks for at one grid point (its coordinates without the seed)."""
+    from .sweep import point_label
+
+    return [*spec.seeds, *(s for s in spec.extra_seeds.get(point_label(point), []) if s not in spec.seeds)]
+
+
+def grid_points(spec) -> list[dict]:
+    """The grid points of ``spec`` (coordinates without the seed)."""
+    import itertools
+
+    names = spec.dims[:-1]
+    return [dict(zip(names, v)) for v in itertools.product(*(spec.axis(n) for n in names))]
+
+
+def add_seeds(spec, points: list[dict], target: int):
+    """``spec`` with the seeds at ``points`` raised to ``target`` (new seeds: the next unused integers)."""
+    from .sweep import point_label
+
+    extra = {k: list(v) for k, v in spec.extra_seeds.items()}
+    for p in points:
+        have = seeds_at(spec, p)
+        nxt = max(have) + 1
+        new = list(range(nxt, nxt + max(0, target - len(have))))
+        if new:
+            extra[point_label(p)] = [*extra.get(point_label(p), []), *new]
+    return dataclasses.replace(spec, extra_seeds=extra)
 
 
 def _seed_counts(out: Path, names) -> tuple[dict, dict]:
-    from .sweep import load_sweep
+    from .sweep import load_sweep, point_label
 
     per_point, span = {}, {}
     for name in names:
@@ -31,7 +85,8 @@ def _seed_counts(out: Path, names) -> tuple[dict, dict]:
         dims = [d for d in ok.dims]
         flat = ok.stack(point=dims) if dims else ok.expand_dims("point")
         counts = [int(v) for v in flat.values.ravel()]
-        labels = [str(dict(zip(dims, p))) if dims else "all" for p in (flat["point"].values if dims else ["all"])]
+        labels = [point_label({d: v if isinstance(v, str) else float(v) for d, v in zip(dims, p)}) if dims else "all"
+                  for p in (flat["point"].values if dims else ["all"])]
         per_point[name] = dict(zip(labels, counts))
         span[name] = (min(counts), max(counts))
     return per_point, span
@@ -39,18 +94,20 @@ def _seed_counts(out: Path, names) -> tuple[dict, dict]:
 
 def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, scheduler=None, workers=None,
            progress: bool = True) -> dict:
-    """Run the rounds (the first round's runs may already exist) and return the settle record."""
-    from .report import AMBIGUOUS, K_SCAN, K, evaluate, margins
+    """Run the rounds (the first round's runs may already exist) and return the settle record.
+
+    ``specs`` is updated in place with the seeds the rounds added (``extra_seeds``)."""
+    from .report import AMBIGUOUS, K_SCAN, NOT_REPRODUCED, K, combine, evaluate, margins
     from .sweep import gather, run_configs, write_spec
 
     out = Path(out)
     ls = looks(max_seeds)
-    specs = dict(specs)
     for name, spec in specs.items():
         if len(spec.seeds) != ls[0]:
             raise ValueError(f"settle: sweep {name!r} starts with {len(spec.seeds)} seeds, the design with {ls[0]}")
     runs = out / "runs"
-    decided: dict[int, dict] = {}
+    parts: dict[int, dict[str, dict]] = {}  # claim -> part -> {"verdict", "look", "seeds"} once decided
+    claims: dict[int, dict] = {}
     rounds = []
     computed = 0
     for i, n in enumerate(ls):
@@ -64,34 +121,105 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
         m = {K: boundary(K, ls)[i], K_SCAN: boundary(K_SCAN, ls)[i]}
         with margins(m):
             verdicts = evaluate(out)
-        now = {}
+        now, still_open = {}, {}
         for v in verdicts:
             now[v.claim] = v.verdict
-            if v.claim not in decided and v.verdict != AMBIGUOUS:
-                decided[v.claim] = {"verdict": v.verdict, "parts": v.parts, "look": i + 1,
-                                    "seeds": len(specs[CLAIM_SWEEPS[v.claim][0]].seeds),
-                                    "note": f"at look {i + 1} ({n} seeds)"}
-        rounds.append({"look": i + 1, "seeds": n, "margins": {str(k): c for k, c in m.items()}, "verdicts": now})
-        open_claims = [c for c in CLAIM_SWEEPS if c not in decided]
-        if not open_claims or i == len(ls) - 1:
+            if v.claim in claims:
+                continue
+            got = parts.setdefault(v.claim, {})
+            for part, pv in v.parts.items():
+                if part not in got and pv != AMBIGUOUS:
+                    got[part] = {"verdict": pv, "look": i + 1, "seeds": n}
+            current = {p: got[p]["verdict"] if p in got else pv for p, pv in v.parts.items()}
+            verdict = combine(current.values())
+            if verdict != AMBIGUOUS and (verdict == NOT_REPRODUCED or all(p in got for p in v.parts)):
+                claims[v.claim] = {"verdict": verdict, "parts": current, "look": i + 1, "seeds": n,
+                                   "note": f"at look {i + 1} ({n} seeds at the points of its last part)"}
+            else:
+                still_open[v.claim] = [p for p in v.parts if p not in got]
+        rounds.append({"look": i + 1, "seeds": n, "margins": {str(k): c for k, c in m.items()}, "verdicts": now,
+                       "open_parts": {str(c): ps for c, ps in still_open.items()}})
+        if not still_open or i == len(ls) - 1:
             break
-        for name in sorted({s for c in open_claims for s in CLAIM_SWEEPS[c]}):
-            if name in specs:
-                sp = specs[name]
-                nxt = max(sp.seeds) + 1
-                specs[name] = dataclasses.replace(sp, seeds=tuple(sp.seeds) + tuple(range(nxt, nxt + ROUND)))
+        for c, open_parts in still_open.items():
+            for name in CLAIM_SWEEPS[c]:
+                if name in specs:
+                    pts = [p for p in grid_points(specs[name]) if any(feeds(part, p) for part in open_parts)]
+                    specs[name] = add_seeds(specs[name], pts, ls[i + 1])
     last = rounds[-1]
     for c in CLAIM_SWEEPS:
-        if c not in decided:
-            name = CLAIM_SWEEPS[c][0]
-            decided[c] = {"verdict": AMBIGUOUS, "parts": {}, "look": None,
-                          "seeds": len(specs[name].seeds) if name in specs else 0,
-                          "note": f"undecided within {ls[-1]} seeds (still ambiguous at look {last['look']})"}
+        if c not in claims:
+            got = parts.get(c, {})
+            claims[c] = {"verdict": AMBIGUOUS, "parts": {p: d["verdict"] for p, d in got.items()}, "look": None,
+                         "seeds": ls[-1] if len(rounds) == len(ls) else last["seeds"],
+                         "note": f"undecided within {ls[-1]} seeds (still ambiguous at look {last['look']}: "
+                                 f"{', '.join(last['open_parts'].get(str(c), [])) or 'no data'})"}
+    for c, d in claims.items():
+        d["part_looks"] = {p: g for p, g in parts.get(c, {}).items()}
     per_point, span = _seed_counts(out, [n for n in specs if (out / n / "sweep.nc").exists()])
     record = {"design": describe(max_seeds), "max_seeds": max_seeds, "looks": list(ls), "rounds": rounds,
-              "claims": {str(c): decided[c] for c in sorted(decided)}, "seeds_per_point": span,
-              "computed": computed}
+              "claims": {str(c): claims[c] for c in sorted(claims)}, "seeds_per_point": span, "computed": computed}
     from .results import atomic_write_text
 
     atomic_write_text(out / SETTLE_FILE, json.dumps({**record, "per_point": per_point}, indent=2) + "\n")
     return record
+
+
+def merged_fig1(out: Path):
+    """The fig1 sweep with the bisection points of ``fig1-refine`` merged along α (NaN where not run)."""
+    import xarray as xr
+
+    from .sweep import load_sweep
+
+    ds = load_sweep(out / "fig1")
+    if not (out / REFINE / "sweep.nc").exists():
+        return ds
+    ref = load_sweep(out / REFINE)
+    keep = ["J", "sigma", "status"]
+    return xr.merge([ds[keep], ref[keep]], join="outer", compat="no_conflicts")
+
+
+def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, scheduler=None, workers=None,
+                  progress: bool = True) -> dict:
+    """Bisect the α grid of Fig. 1 near each onset, ``levels`` times, into the sweep ``fig1-refine``.
+
+    Each level: α_c(t_c) from the merged data (:mod:`vibrobed.onsets`, the report's rule), and one
+    new α per t_c at the midpoint of the interval that holds it, run with the seeds that t_c's
+    row has finished at every α of Fig. 1 (the bootstrap resamples seeds in pairs across α).
+    Returns {t_c: [the bisection α]}."""
+    import numpy as np
+
+    from .onsets import bisection_alpha, onset_table
+    from .report import ONSET_MIN_RISE, paper_grid
+    from .sweep import SweepSpec, gather, point_label, run_configs, write_spec
+
+    out = Path(out)
+    runs = out / "runs"
+    added: dict[float, list[float]] = {}
+    extra: dict[str, list[int]] = {}
+    for _ in range(levels):
+        ds = merged_fig1(out)
+        jmax = float(np.nanmax(paper_grid(ds)["J"].mean("seed", skipna=True).values))
+        table = onset_table(ds, ONSET_MIN_RISE * jmax)
+        new = {}
+        for tc, o in table.items():
+            row = ds["J"].sel(contact_time=tc).dropna("alpha", how="all")
+            a = bisection_alpha(row["alpha"].values.tolist(), o)
+            if a is None:
+                continue
+            base_row = ds["J"].sel(contact_time=tc, alpha=fig1_spec.grid["alpha"])
+            seeds = [int(s) for s in base_row["seed"].values if np.isfinite(base_row.sel(seed=s).values).all()]
+            if len(seeds) >= 2:
+                new[tc] = (round(float(a), 6), seeds)
+        if not new:
+            break
+        for tc, (a, seeds) in new.items():
+            added.setdefault(tc, []).append(a)
+            extra[point_label({"contact_time": tc, "alpha": a})] = seeds
+        grid = {"contact_time": sorted(added, reverse=True), "alpha": sorted({a for v in added.values() for a in v})}
+        spec = SweepSpec(REFINE, fig1_spec.base, grid, seeds=(), figure="", extra_seeds=extra)
+        run_configs([cfg for _, cfg in spec.points()], runs, scheduler=scheduler, workers=workers, progress=progress,
+                    desc="onsets, bisection")
+        write_spec(spec, out / REFINE, runs)
+        gather(out / REFINE, spec)
+    return added

@@ -35,6 +35,7 @@ from .results import SUMMARY_FILE, atomic_write_text, is_finished
 
 SWEEP_FILE = "sweep.json"
 ERROR_FILE = "error.json"
+NOT_ASKED = "not asked"  # the status of a seed that a point's spec does not ask for (see SweepSpec.extra_seeds)
 PREPARED_DIR = "_prepared"  # settled beds shared by the runs of a runs directory
 NUMERIC_KEYS = (
     "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
@@ -50,6 +51,11 @@ class SweepSpec:
     ``variants`` (optional): named bundles of settings {label: {field: value}}, a first
     dimension ``variant`` of the sweep, for combinations that are not a product of fields
     (the contact models of the experiment ``models``).
+
+    ``extra_seeds`` (optional): more seeds at some points only, {:func:`point_label` of the
+    point's coordinates: [seeds]}; the settled reproduction adds seeds where an undecided
+    claim needs them. The dataset's ``seed`` axis is the union; a seed a point was never
+    asked for has the status ``not asked``.
     """
 
     name: str
@@ -58,6 +64,7 @@ class SweepSpec:
     seeds: tuple[int, ...] = (0, 1, 2)
     figure: str = ""  # which figure ``vibrobed plot`` draws from it
     variants: dict[str, dict[str, Any]] = field(default_factory=dict)
+    extra_seeds: dict[str, list[int]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         bundled = [k for v in self.variants.values() for k in v]
@@ -67,9 +74,9 @@ class SweepSpec:
         for k, v in self.grid.items():
             if not isinstance(v, list | tuple) or len(v) == 0:
                 raise ConfigError(f"{k}: a grid entry must be a non-empty list of values")
-        if not self.seeds:
+        if not self.seeds and not self.extra_seeds:
             raise ConfigError("seeds: a sweep needs at least one seed")
-        for s in self.seeds:
+        for s in (*self.seeds, *(s for v in self.extra_seeds.values() for s in v)):
             if not isinstance(s, int) or isinstance(s, bool) or s < 0:
                 raise ConfigError(f"seeds: expected integers >= 0, got {s!r}")
 
@@ -81,31 +88,43 @@ class SweepSpec:
     def axis(self, dim: str) -> list:
         """The coordinate values along ``dim``."""
         if dim == "seed":
-            return list(self.seeds)
+            return sorted({*self.seeds, *(s for v in self.extra_seeds.values() for s in v)})
         if dim == "variant":
             return list(self.variants)
         return list(self.grid[dim])
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
-        """(coordinates, config) for every point of the grid × seeds (a bad point raises ConfigError)."""
-        names = self.dims
+        """(coordinates, config) for every point of the grid × its seeds (a bad point raises ConfigError)."""
+        names = self.dims[:-1]
         for values in itertools.product(*(self.axis(n) for n in names)):
-            coords = dict(zip(names, values))
-            settings = {k: v for k, v in coords.items() if k != "variant"}
-            if "variant" in coords:
-                settings = {**self.variants[coords["variant"]], **settings}
-            try:
-                config = from_mapping({**self.base, **settings})
-            except ConfigError as exc:  # the field first, then which point
-                raise ConfigError(f"{exc} (sweep {self.name!r}, point {coords})") from None
-            yield coords, config
+            point = dict(zip(names, values))
+            extra = [s for s in self.extra_seeds.get(point_label(point), []) if s not in self.seeds]
+            for seed in (*self.seeds, *extra):
+                yield self._point({**point, "seed": seed})
+
+    def _point(self, coords: dict[str, Any]) -> tuple[dict[str, Any], RunConfig]:
+        settings = {k: v for k, v in coords.items() if k != "variant"}
+        if "variant" in coords:
+            settings = {**self.variants[coords["variant"]], **settings}
+        try:
+            config = from_mapping({**self.base, **settings})
+        except ConfigError as exc:  # the field first, then which point
+            raise ConfigError(f"{exc} (sweep {self.name!r}, point {coords})") from None
+        return coords, config
 
     def to_dict(self) -> dict[str, Any]:
         """The spec as a JSON-able dict (as stored in ``sweep.json``)."""
         d = {"name": self.name, "base": self.base, "grid": self.grid, "seeds": list(self.seeds), "figure": self.figure}
         if self.variants:
             d["variants"] = self.variants
+        if self.extra_seeds:
+            d["extra_seeds"] = self.extra_seeds
         return d
+
+
+def point_label(coords: dict[str, Any]) -> str:
+    """The key of a grid point (its coordinates without the seed) in :attr:`SweepSpec.extra_seeds`."""
+    return json.dumps({k: v for k, v in sorted(coords.items()) if k != "seed"}, sort_keys=True)
 
 
 def _expand(name: str, v) -> list:
@@ -291,7 +310,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
     shape = [len(spec.axis(d)) for d in spec.dims]
     data = {k: np.full(shape, np.nan) for k in NUMERIC_KEYS}
     keys = np.full(shape, "", dtype=object)
-    status = np.full(shape, "missing", dtype=object)
+    status = np.full(shape, NOT_ASKED, dtype=object)
     index = {d: {v: i for i, v in enumerate(spec.axis(d))} for d in spec.dims}
     failed = []
     cost: dict[str, tuple[float, float]] = {}  # run key -> (wall time, of which preparation) [s], each run once
@@ -299,6 +318,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
         idx = tuple(index[d][coords[d]] for d in spec.dims)
         rd = run_dir_for(runs, cfg)
         keys[idx] = cfg.key()
+        status[idx] = "missing"
         if is_finished(rd):
             s = json.loads((rd / SUMMARY_FILE).read_text())
             for k in NUMERIC_KEYS:
@@ -337,7 +357,7 @@ def load_spec(out: str | Path) -> SweepSpec:
         raise FileNotFoundError(f"{out} holds no sweep ({SWEEP_FILE} missing)")
     d = json.loads(p.read_text())
     return SweepSpec(name=d["name"], base=d["base"], grid=d["grid"], seeds=tuple(d["seeds"]), figure=d.get("figure", ""),
-                     variants=d.get("variants", {}))
+                     variants=d.get("variants", {}), extra_seeds=d.get("extra_seeds", {}))
 
 
 def load_sweep(out: str | Path):

@@ -158,8 +158,8 @@ def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
 
     real = report.reproduce
 
-    def tiny(out, quick=False, scheduler=None, workers=None, progress=True, settle=False, max_seeds=12):
-        assert quick is True and workers == 2 and scheduler is None and settle is False
+    def tiny(out, quick=False, scheduler=None, workers=None, progress=True, settle=False, max_seeds=12, beyond=False):
+        assert quick is True and workers == 2 and scheduler is None and settle is False and beyond is False
         fig3 = report.tiny_specs()["fig3"]  # one tiny sweep: the claims without data come out ambiguous
         return real(out, specs=[fig3], workers=workers, progress=progress, mode="tiny (test)")
 

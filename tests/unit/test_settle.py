@@ -31,15 +31,49 @@ def test_every_claim_is_decided_or_said_undecided_with_its_seeds(settled):
         assert verdicts[c]["verdict"] == v["verdict"] and "verdict_fixed_margin" in verdicts[c]
 
 
-def test_only_the_sweeps_of_open_claims_get_more_seeds(settled):
+def test_only_the_points_of_open_parts_get_more_seeds(settled):
     out, st, _ = settled
-    open_after_first = {int(c) for c, v in st["rounds"][0]["verdicts"].items() if v == report.AMBIGUOUS}
-    grown = {name for name, (lo, hi) in st["seeds_per_point"].items() if hi > 3}
-    from vibrobed.settle import CLAIM_SWEEPS
+    from vibrobed.settle import CLAIM_SWEEPS, feeds
 
-    assert grown == {s for c in open_after_first for s in CLAIM_SWEEPS[c]}
+    first = st["rounds"][0]
+    open_parts = {int(c): ps for c, ps in first["open_parts"].items()}
     for name, counts in st["per_point"].items():  # every point's seed count is recorded
-        assert all(n == st["seeds_per_point"][name][1] for n in counts.values())
+        if name not in {"fig1", "fig2", "fig3", "fig4", "walls", "models"}:
+            continue
+        for label, n in counts.items():
+            coords = json.loads(label) if label != "all" else {}
+            fed = any(feeds(p, coords) for c, ps in open_parts.items() if name in CLAIM_SWEEPS[c] for p in ps)
+            assert n == 3 or (fed and n > 3), (name, label, n)
+    decided_first = {int(c) for c in st["claims"] if st["claims"][c]["look"] == 1}
+    assert not decided_first & set(open_parts)
+
+
+def test_a_decided_part_keeps_its_verdict(settled):
+    _, st, _ = settled
+    for v in st["claims"].values():
+        for part, d in v["part_looks"].items():
+            assert d["seeds"] == 3 * d["look"] and d["verdict"] != report.AMBIGUOUS
+            if v["verdict"] != report.AMBIGUOUS:
+                assert v["parts"][part] == d["verdict"]
+
+
+def test_onsets_are_bisected_with_each_rows_seeds(settled):
+    out, st, _ = settled
+    from vibrobed.settle import REFINE, merged_fig1
+    from vibrobed.sweep import load_sweep
+
+    bis = st.get("bisection") or json.loads((out / "reproduce.json").read_text())["settle"]["bisection"]
+    if not bis:
+        pytest.skip("no onset inside the tiny grid to bisect")
+    ref = load_sweep(out / REFINE)
+    fig1 = load_sweep(out / "fig1")
+    for tc, alphas in bis.items():
+        grid = fig1["alpha"].values
+        assert alphas[0] > grid.min() and alphas[0] < grid.max() and alphas[0] not in grid
+        done = (ref["status"].sel(contact_time=float(tc), alpha=alphas[0]) == "ok").sum().item()
+        assert done == (fig1["status"].sel(contact_time=float(tc)) == "ok").all("alpha").sum().item()
+    merged = merged_fig1(out)
+    assert set(merged["alpha"].values) == set(fig1["alpha"].values) | set(ref["alpha"].values)
 
 
 def test_report_states_the_design_and_keeps_the_fixed_rule_beside(settled):
