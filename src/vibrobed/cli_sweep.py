@@ -62,7 +62,7 @@ def cmd_sweep(args) -> int:
     print(f"sweep {spec.name!r}: {len(points)} runs ({' × '.join(f'{len(spec.axis(d))} {d}' for d in spec.dims[:-1])} × "
           f"{len(spec.seeds)} seeds) into {out}; {_budget_line([cfg for _, cfg in points])}", file=sys.stderr)
     ds = run_sweep(spec, out, scheduler=args.scheduler, workers=workers, progress=not args.quiet)
-    status = ds["status"].values.ravel().tolist()
+    status = [x for x in ds["status"].values.ravel().tolist() if x != "not asked"]
     ok = status.count("ok")
     print(f"wrote {out / 'sweep.nc'} and {out / 'sweep.csv'} ({ok} of {len(status)} runs finished)")
     print(f"cost: {ds.attrs['core_hours']:.3g} core-hours over {ds.attrs['runs_timed']} runs, "

@@ -74,6 +74,8 @@ def onset_of(alphas, j, min_rise: float, n_boot: int = N_BOOT, level: float = LE
     """α_c of one t_c from ``j`` (nα × n_seeds; NaN for missing runs), with its bootstrap interval."""
     alphas = np.asarray(alphas, dtype=float)
     j = np.asarray(j, dtype=float)
+    if j.ndim != 2 or j.shape[0] == 0:  # no α with data (a row not yet run)
+        return Onset(None, math.nan, math.nan, 0, math.nan)
     keep = np.isfinite(j).all(axis=0)  # seeds finished at every α (paired resampling)
     j = j[:, keep]
     n = j.shape[1]

@@ -91,14 +91,15 @@ class Comparison:
         return f"Δ = {self.diff:.3g} ± {self.se:.2g} ({ztxt} s.e.; needs > {self.k:g})"
 
 
-_MARGINS: dict[float, float] = {}  # nominal k → the margin in force (the settled reproduction widens them)
+_MARGINS: dict = {}  # nominal k (and (k, "threshold")) → the margin in force (the settled reproduction widens them)
 _SYMMETRIC = [False]  # True: "not reproduced" also needs the margin (a − b < −k·se), not just the wrong sign
 
 
 @contextmanager
 def margins(mapping: dict[float, float], symmetric: bool = True):
     """Judge with other margins: each nominal k of the rules (K, K_SCAN) → the margin to use
-    (:mod:`vibrobed.sequential` gives them per look), and with ``symmetric`` a comparison whose
+    (:mod:`vibrobed.sequential` gives them per look; a key (k, "threshold") gives the margin of a
+    comparison with an exact threshold, a one-sample test), and with ``symmetric`` a comparison whose
     sign is wrong is "not reproduced" only beyond the margin (else ambiguous). The fixed rule
     calls any wrong sign "not reproduced"; in a sequential design that would end a claim on a
     fluctuation of 3 seeds, so the settled reproduction judges both directions alike."""
@@ -117,7 +118,7 @@ def margins(mapping: dict[float, float], symmetric: bool = True):
 def greater(a: Stat, b: Stat, k: float = K) -> Comparison:
     """Is ``a`` > ``b``? Reproduced if a − b > k·sqrt(se_a² + se_b²); ambiguous if only the sign is right.
     ``k`` is the rule's nominal margin; inside :func:`margins` the margin mapped to it is used."""
-    k = _MARGINS.get(k, k)
+    k = _MARGINS.get((k, "threshold"), _MARGINS.get(k, k)) if -1 in (a.n, b.n) else _MARGINS.get(k, k)
     if not (math.isfinite(a.mean) and math.isfinite(b.mean)):
         return Comparison(math.nan, math.nan, k, AMBIGUOUS, "a value is missing")
     diff = a.mean - b.mean
@@ -538,6 +539,11 @@ FIGURE_CAPTIONS = {
 FIGURE_CLAIMS = {"fig1": (1, 2), "fig2": (4,), "fig3": (4,), "fig4": (3, 5), "walls": (6,)}
 
 
+def _seed_range(seeds) -> str:
+    s = sorted(seeds)
+    return "—" if not s else f"{s[0]}–{s[-1]}" if s == list(range(s[0], s[-1] + 1)) and len(s) > 2 else ", ".join(map(str, s))
+
+
 def _spec_rows(out: Path, names) -> list[list[str]]:
     from .sweep import load_spec
 
@@ -548,11 +554,16 @@ def _spec_rows(out: Path, names) -> list[list[str]]:
             continue
         spec = load_spec(d)
         ds = _sweep(out, name)
-        st = ds["status"].values.ravel().tolist() if ds is not None else []
+        st = [x for x in ds["status"].values.ravel().tolist() if x != "not asked"] if ds is not None else []
         grid = "; ".join(f"{k} = {', '.join(f'{v:g}' for v in vals)}" for k, vals in spec.grid.items())
         base = spec.base
         fixed = ", ".join(f"{k} = {v:g}" if isinstance(v, int | float) else f"{k} = {v}" for k, v in base.items())
-        rows.append([name, grid, fixed, ", ".join(map(str, spec.seeds)), str(len(st)), str(st.count("ok")),
+        seeds = _seed_range(spec.seeds)
+        if spec.extra_seeds:
+            most = max(len(set(spec.seeds) | set(v)) for v in spec.extra_seeds.values())
+            seeds = (f"{seeds}; up to {most} at {len(spec.extra_seeds)} points" if spec.seeds else
+                     f"per point, up to {most} (at {len(spec.extra_seeds)} points)")
+        rows.append([name, grid, fixed, seeds, str(len(st)), str(st.count("ok")),
                      str(st.count("failed")), str(st.count("missing"))])
     return rows
 
@@ -567,7 +578,8 @@ def _wall_text(seconds: float | None) -> str:
 
 def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> list[tuple]:
     """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown."""
-    names = [n for n in ("fig1", "fig2", "fig3", "fig4", "walls") if (out / n).exists()]
+    names = [n for n in ("fig1", "fig1-refine", "fig2", "fig3", "fig4", "walls", "preparation", "preparation-onsets",
+                         "models") if (out / n).exists()]
     mode = meta.get("mode", "unknown")
     b: list[tuple] = [("h1", "Reproduction of Luding et al., Phys. Rev. E 50, R1762 (1994)")]
     b.append(("p", "S. Luding, E. Clément, A. Blumen, J. Rajchenbach, J. Duran, \"Onset of convection in molecular "
@@ -615,15 +627,21 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
                    f"onsets are measured against the small-α baseline. The paper's absolute values are not recoverable, "
                    f"so every rule is about trends and thresholds."))
     for v in verdicts:
-        b.append(("h2", f"Claim {v.claim}: {v.verdict}"))
+        final = settled["claims"][str(v.claim)] if settled else None
+        b.append(("h2", f"Claim {v.claim}: {final['verdict'] if final else v.verdict}"))
         b.append(("p", f"**Claim.** {v.text}"))
         b.append(("p", f"**Rule.** {v.rule}"))
         if v.rows:
             b.append(("table", v.header, v.rows))
         if v.notes:
             b.append(("ul", v.notes))
-        b.append(("p", "**Verdict: " + v.verdict + "**" + (" (" + "; ".join(f"{k}: {p}" for k, p in v.parts.items()) + ")"
-                                                           if v.parts else "")))
+        if final:
+            b.append(("p", f"**Settled verdict: {final['verdict']}** ({final['note']}; "
+                           + "; ".join(f"{k}: {p}" for k, p in final["parts"].items()) + "). The table and notes above "
+                           f"use the fixed margins on all seeds, which give: {v.verdict}."))
+        else:
+            b.append(("p", "**Verdict: " + v.verdict + "**" + (" (" + "; ".join(f"{k}: {p}" for k, p in v.parts.items())
+                                                               + ")" if v.parts else "")))
         for name, claims in FIGURE_CLAIMS.items():
             if v.claim == claims[0] and (out / name / f"{name}.png").exists():
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
@@ -680,61 +698,83 @@ def _onset_blocks(out: Path, min_rise: float) -> list[tuple]:
 
 REALISTIC_RULE = (f"The paper calls t_c ≈ 0.001 cs realistic (steel) and stops at 0.00316 cs; the full Fig. 1 and Fig. 4 "
                   f"sweeps add 0.001 cs, which the claims above leave out (their rules name the paper's grid). Three "
-                  f"extrapolations of the paper's conclusions, stated before the runs, each by the {K:g}-s.e. rule: "
-                  f"(i) J(α = 2) at 0.001 cs lies below J at 0.00316 cs (claim 3 goes on); (ii) σ at 0.001 cs exceeds "
-                  f"{SIGMA_BIG:g} (claim 5's σ ≫ 1 at the realistic t_c); (iii) the onset α_c at 0.001 cs is no earlier "
-                  f"than at 0.00316 cs: its bootstrap interval's upper end, or 'none in the grid', at or above the "
-                  f"0.00316 cs value (claim 2 goes on). These are judged at the first round's seeds (not settled).")
+                  f"extrapolations of the paper's conclusions, stated before the runs: (i) J(α = 2) at 0.001 cs lies "
+                  f"below J at 0.00316 cs, by the {K:g}-s.e. rule (claim 3 goes on); (ii) σ at 0.001 cs exceeds "
+                  f"{SIGMA_BIG:g}, by the {K:g}-s.e. rule (claim 5's σ ≫ 1 at the realistic t_c); (iii) the onset "
+                  f"at 0.001 cs is no earlier than at 0.00316 cs: reproduced when the 90 % interval of α_c(0.001) "
+                  f"lies wholly at or above that of α_c(0.00316), not reproduced when wholly below, ambiguous when "
+                  f"they overlap or neither t_c has an onset in the grid (an onset beyond the grid is an interval "
+                  f"open to +∞). The realistic point keeps its first round's 3 seeds (it feeds no claim, so the "
+                  f"settle rounds give it none); the 0.00316 cs side has the seeds its claims settled with. Fixed "
+                  f"margins, not settled: read these as the first look.")
+
+
+def onset_not_earlier(later, earlier) -> str:
+    """Rule (iii): is the onset ``later`` no earlier than ``earlier``? By their 90 % intervals (an onset
+    beyond the grid: open to +∞): wholly at or above → reproduced, wholly below → not reproduced,
+    overlapping, or neither with an onset in the grid → ambiguous."""
+    if math.isinf(later.lo) and math.isinf(earlier.lo):
+        return AMBIGUOUS
+    if later.lo >= earlier.hi:
+        return REPRODUCED
+    if later.hi < earlier.lo:
+        return NOT_REPRODUCED
+    return AMBIGUOUS
+
+
+def _at(ds, tc: float):
+    """``ds`` at the contact time that matches ``tc`` (None if none does)."""
+    hit = [t for t in ds["contact_time"].values.tolist() if math.isclose(t, tc)]
+    return ds.sel(contact_time=hit[0]) if hit else None
 
 
 def realistic_blocks(out: Path) -> list[tuple]:
     """The realistic contact time t_c = 0.001 cs against the paper's smallest, or "not yet run"."""
     from .experiments import REALISTIC_TC
     from .onsets import onset_table
+    from .settle import merged_fig1
 
     b: list[tuple] = [("h2", f"The realistic contact time, t_c = {REALISTIC_TC:g} cs"), ("p", "**Rule.** " + REALISTIC_RULE)]
     fig4, fig1 = _sweep(out, "fig4"), _sweep(out, "fig1")
-
-    def has(ds):
-        return ds is not None and "contact_time" in ds.dims and any(
-            math.isclose(t, REALISTIC_TC) for t in ds["contact_time"].values.tolist())
-
-    if not has(fig4) and not has(fig1):
-        b.append(("p", f"Not yet run: neither the fig4 nor the fig1 sweep holds t_c = {REALISTIC_TC:g} cs."))
-        return b
     rows = []
-    small = None
-    if has(fig4):
-        tcs = sorted(fig4["contact_time"].values.tolist())
-        small = next(t for t in tcs if not math.isclose(t, REALISTIC_TC))
-        pick = {t: fig4.sel(contact_time=t) for t in (REALISTIC_TC, small)}
-        jr, js = stat_of(pick[REALISTIC_TC]["J"].values), stat_of(pick[small]["J"].values)
-        sr = stat_of(pick[REALISTIC_TC]["sigma"].values)
+
+    def ready(ds):
+        if ds is None or "contact_time" not in ds.dims or ds.sizes["contact_time"] < 2:
+            return None
+        one = _at(ds, REALISTIC_TC)
+        return None if one is None or _unfinished(one) or not (one["status"] == "ok").any() else one
+
+    real4 = ready(fig4)
+    if real4 is not None:
+        small = min(t for t in fig4["contact_time"].values.tolist() if not math.isclose(t, REALISTIC_TC))
+        ref4 = fig4.sel(contact_time=small)
+        jr, js = stat_of(real4["J"].values), stat_of(ref4["J"].values)
+        sr = stat_of(real4["sigma"].values)
         c1, c2 = greater(js, jr, K), greater(sr, constant(SIGMA_BIG), K)
         rows.append([f"(i) J(α = 2): {REALISTIC_TC:g} below {small:g} cs", f"{jr.text()} vs {js.text()}", c1.text(),
                      f"**{c1.verdict}**"])
         rows.append([f"(ii) σ({REALISTIC_TC:g} cs) > {SIGMA_BIG:g}",
-                     f"σ = {sr.text()} (at {small:g} cs: {stat_of(pick[small]['sigma'].values).text()})", c2.text(),
+                     f"σ = {sr.text()} (at {small:g} cs: {stat_of(ref4['sigma'].values).text()})", c2.text(),
                      f"**{c2.verdict}**"])
-    if has(fig1):
+    else:
+        rows += [["(i) J(α = 2)", "not yet run", "—", "—"], [f"(ii) σ > {SIGMA_BIG:g}", "not yet run", "—", "—"]]
+    if ready(fig1) is not None and "alpha" in fig1.dims:
+        merged = merged_fig1(out)
         mean_all = paper_grid(fig1)["J"].mean("seed", skipna=True).values
         jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
-        table = onset_table(fig1, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0)
+        table = onset_table(merged, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0)
         real = next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
         others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
         ref_tc = min(others) if others else None
         ref = table[ref_tc] if ref_tc is not None else None
-        if real is not None and ref is not None:
-            if ref.value is None:
-                v = AMBIGUOUS if real.value is not None else REPRODUCED
-            elif real.value is None:
-                v = REPRODUCED
-            elif real.hi >= ref.value:
-                v = REPRODUCED
-            else:
-                v = NOT_REPRODUCED
+        if real is None or ref is None or real.n_seeds == 0 or ref.n_seeds == 0:
+            rows.append(["(iii) onset α_c", "not yet run", "—", "—"])
+        else:
+            v = onset_not_earlier(real, ref)
             rows.append([f"(iii) onset α_c: {REALISTIC_TC:g} no earlier than {ref_tc:g} cs",
-                         f"{real.text()} vs {ref.text()}", "bootstrap interval", f"**{v}**"])
+                         f"{real.text()} vs {ref.text()}", "90 % intervals", f"**{v}**"])
+    else:
+        rows.append(["(iii) onset α_c", "not yet run", "—", "—"])
     b.append(("table", ["extrapolation", "values (mean ± s.e.; α_c [90 % interval])", "margin", "verdict"], rows))
     b.append(("p", "Fig. 1 and Fig. 4 above show the point (the leftmost t_c of Fig. 4; its own curve in Fig. 1)."))
     return b
@@ -994,11 +1034,9 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     runs = out / "runs"
     computed[0] = run_configs(configs, runs, scheduler=scheduler, workers=workers, progress=progress, desc="reproduce")
     phases = {"first round": time.perf_counter() - t0}
-    total = 0
     for name, spec in specs.items():
         write_spec(spec, out / name, runs)
         ds = gather(out / name, spec)
-        total += int(ds["status"].size)
         failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
     settled = None
     if settle:
@@ -1009,14 +1047,12 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         computed[0] += settled["computed"]
         phases["settle rounds"] = time.perf_counter() - t1
         if "fig1" in specs and "alpha" in specs["fig1"].grid:
-            from .settle import REFINE, refine_onsets
+            from .settle import refine_onsets
 
             n0 = _count_finished(out / "runs")
             settled["bisection"] = {f"{tc:g}": a for tc, a in refine_onsets(
                 out, specs["fig1"], scheduler=scheduler, workers=workers, progress=progress).items()}
             computed[0] += _count_finished(out / "runs") - n0
-            if (out / REFINE / "sweep.nc").exists():
-                total += int((_sweep(out, REFINE)["status"] != "not asked").sum())
             phases["onset bisection"] = time.perf_counter() - t1 - phases["settle rounds"]
     beyond_names = []
     if beyond:
@@ -1027,7 +1063,6 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         for name in sorted(BEYOND, key=lambda n: n == "models"):  # the settled reproduction's parts first
             spec = experiment(name, quick)
             ds = run_sweep(spec, out / name, scheduler=scheduler, workers=workers, progress=progress, runs_dir=runs)
-            total += int(ds["status"].size)
             failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
             beyond_names.append(name)
         computed[0] += _count_finished(out / "runs") - n0
@@ -1036,16 +1071,19 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         plot_sweep(out / name)
     wall = time.perf_counter() - t0
     per_run: dict[str, float] = {}  # runs shared between sweeps count once
-    for name in [*specs, *beyond_names]:
-        ds = _sweep(out, name)
+    asked: set[str] = set()
+    for name in [*specs, *(["fig1-refine"] if settle else []), *beyond_names]:
+        ds = _sweep(out, name) if (out / name).exists() else None
         if ds is not None:
+            asked |= {str(k) for k, st in zip(ds["run_key"].values.ravel(), ds["status"].values.ravel())
+                      if st != "not asked"}
             for key, w in zip(ds["run_key"].values.ravel(), ds["wall_time_s"].values.ravel()):
                 if math.isfinite(w):
                     per_run[str(key)] = float(w)
     run_seconds = sum(per_run.values())
     argv = " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "vibrobed" else ""
     meta = {
-        "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": total - computed[0],
+        "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": max(0, len(asked) - computed[0]),
         "run_seconds": run_seconds, "phases_s": phases, "scheduler": scheduler, "workers": workers, "failed": failed,
         "machine": machine_info(), "command": f"vibrobed {argv}" if argv else "vibrobed.report.reproduce(...)",
     }

@@ -15,6 +15,9 @@ design, fixed before any data:
   decided when its one-sided t p-value is below the same α′(k, looks), chosen so that the
   chance of any look deciding under the null hypothesis is α(k). In s.e. units that is the
   margin c_n = t⁻¹(1 − α′; 2n − 2) at look n: wide at 3 seeds, narrower later.
+* A comparison with an exact threshold (claim 4's fractions, σ > 3) is a one-sample test:
+  z = (mean − threshold)/se is Student's t with n − 1 degrees of freedom, whose tails are
+  heavier still, so it gets its own boundary (``one_sample=True``), calibrated the same way.
 * α′ is calibrated by simulation (normal seed-to-seed scatter, 200 000 null studies, a
   fixed random seed; the Monte Carlo error of the rate it gives is :func:`boundary_error`).
 * Both directions alike: "not reproduced" needs the margin too (z < −c), not just the
@@ -60,15 +63,26 @@ def z_statistic(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (a.mean(axis=-1) - b.mean(axis=-1)) / np.sqrt(se2)
 
 
-def p_value(z, n: int):
-    """One-sided p-value of z at n seeds a point (Student's t, 2n − 2 degrees of freedom)."""
+def one_sample_z(a: np.ndarray) -> np.ndarray:
+    """The report's z against an exact threshold (here 0): mean_a / se_a over the last axis."""
+    return a.mean(axis=-1) / np.sqrt(a.var(axis=-1, ddof=1) / a.shape[-1])
+
+
+def dof(n: int, one_sample: bool = False) -> int:
+    """Degrees of freedom of the report's z at n seeds a point: 2n − 2 (two points), n − 1 (one and a threshold)."""
+    return n - 1 if one_sample else 2 * n - 2
+
+
+def p_value(z, n: int, one_sample: bool = False):
+    """One-sided p-value of z at n seeds a point (Student's t with :func:`dof` degrees of freedom)."""
     from scipy import stats
 
-    return stats.t.sf(z, 2 * n - 2)
+    return stats.t.sf(z, dof(n, one_sample))
 
 
-def _min_p(look_ns: tuple[int, ...], n_sim: int, seed: int) -> np.ndarray:
-    """min over looks of the one-sided p-value between two points with no true difference."""
+def _min_p(look_ns: tuple[int, ...], n_sim: int, seed: int, one_sample: bool = False) -> np.ndarray:
+    """min over looks of the one-sided p-value between two points (or a point and a threshold) with no
+    true difference."""
     rng = np.random.default_rng(seed)
     n_max = look_ns[-1]
     out = np.empty(n_sim)
@@ -77,22 +91,34 @@ def _min_p(look_ns: tuple[int, ...], n_sim: int, seed: int) -> np.ndarray:
         m = min(chunk, n_sim - start)
         a = rng.standard_normal((m, n_max))
         b = rng.standard_normal((m, n_max))
-        out[start:start + m] = np.min([p_value(z_statistic(a[:, :n], b[:, :n]), n) for n in look_ns], axis=0)
+        zs = [one_sample_z(a[:, :n]) if one_sample else z_statistic(a[:, :n], b[:, :n]) for n in look_ns]
+        out[start:start + m] = np.min([p_value(z, n, one_sample) for z, n in zip(zs, look_ns)], axis=0)
     return out
 
 
 @lru_cache(maxsize=32)
-def adjusted_rate(k: float, look_ns: tuple[int, ...], n_sim: int = N_SIM, seed: int = SIM_SEED) -> float:
+def adjusted_rate(k: float, look_ns: tuple[int, ...], n_sim: int = N_SIM, seed: int = SIM_SEED,
+                  one_sample: bool = False) -> float:
     """α′(k, looks): the per-look p-value bound that keeps 1 − Φ(k) over all looks together."""
-    return float(np.quantile(_min_p(tuple(look_ns), n_sim, seed), nominal_rate(k)))
+    return float(np.quantile(_min_p(tuple(look_ns), n_sim, seed, one_sample), nominal_rate(k)))
 
 
-def boundary(k: float, look_ns: tuple[int, ...]) -> tuple[float, ...]:
-    """The margins c_n (in s.e. units) at each look n of ``look_ns``."""
+def boundary(k: float, look_ns: tuple[int, ...], one_sample: bool = False) -> tuple[float, ...]:
+    """The margins c_n (in s.e. units) at each look n of ``look_ns`` (``one_sample``: against a threshold)."""
     from scipy import stats
 
-    a = adjusted_rate(float(k), tuple(look_ns))
-    return tuple(float(stats.t.isf(a, 2 * n - 2)) for n in look_ns)
+    a = adjusted_rate(float(k), tuple(look_ns), one_sample=one_sample)
+    return tuple(float(stats.t.isf(a, dof(n, one_sample))) for n in look_ns)
+
+
+def look_margins(k_values, look_ns: tuple[int, ...], i: int) -> dict:
+    """The margins in force at look ``i`` for each nominal k: {k: two-point margin, (k, "threshold"): margin
+    against a threshold}, the mapping :func:`vibrobed.report.margins` takes."""
+    out: dict = {}
+    for k in k_values:
+        out[k] = boundary(k, look_ns)[i]
+        out[(k, "threshold")] = boundary(k, look_ns, one_sample=True)[i]
+    return out
 
 
 def boundary_error(k: float, look_ns: tuple[int, ...], n_sim: int = N_SIM) -> float:
@@ -115,10 +141,16 @@ def describe(max_seeds: int = DEFAULT_MAX_SEEDS, ks=(2.0, 3.0)) -> str:
     """The design in one paragraph, with its margins (for the report)."""
     ls = looks(max_seeds)
     margins = "; ".join(f"k = {k:g} (rate {100 * nominal_rate(k):.2g} %): α′ = {adjusted_rate(k, ls):.3g}, c = "
-                        + ", ".join(f"{c:.3g}" for c in boundary(k, ls)) for k in ks)
+                        + ", ".join(f"{c:.3g}" for c in boundary(k, ls)) + " (against a threshold: "
+                        + ", ".join(f"{c:.3g}" for c in boundary(k, ls, one_sample=True)) + ")" for k in ks)
     return (f"Group-sequential design fixed before the data: looks after {', '.join(map(str, ls))} seeds "
             f"(rounds of {ROUND}, at most {max_seeds}). Every k-s.e. comparison of the rules keeps its one-sided "
             f"false-positive rate 1 − Φ(k) over all looks together: at each look it is decided when its Student-t "
-            f"p-value (2n − 2 degrees of freedom) is below α′, the Pocock bound found by simulating {N_SIM} null "
-            f"studies; in s.e. units the margins per look are {margins}. A claim decided at a look stops; one "
+            f"p-value (2n − 2 degrees of freedom between two points, n − 1 against an exact threshold) is below α′, "
+            f"the Pocock bound found by simulating {N_SIM} null studies; in s.e. units the margins per look are "
+            f"{margins}. Seeds are added only at the points that feed a still undecided part of a claim. A part is "
+            f"decided at a look before the last only when that look's margin established it: its verdict must be "
+            f"the same with the last look's (narrowest) margins and must not also come out with infinite margins "
+            f"(a verdict that needs no margin, such as a wrong sign or an onset pushed late by a wide margin, waits "
+            f"for the last look). A claim is decided when all its parts are, or one is 'not reproduced'; one "
             f"still ambiguous after {ls[-1]} seeds is undecided.")

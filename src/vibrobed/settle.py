@@ -3,7 +3,8 @@
 ``vibrobed reproduce --settle [--max-seeds K]``. After the first round (3 seeds at every
 point) each claim's parts are judged with the margins of the group-sequential design of
 :mod:`vibrobed.sequential` for look 1. A part that is decided (reproduced or not reproduced)
-keeps that verdict; a claim is decided when all its parts are, or when one is decided "not
+keeps that verdict; before the last look a part is decided only where the look's margin
+established it (:func:`established`); a claim is decided when all its parts are, or when one is decided "not
 reproduced". The undecided parts get 3 more seeds at exactly the points that feed them
 (:func:`feeds`: a part named for one t_c is fed by that t_c's points, any other part by every
 point of its sweep on the paper's grid), and are judged again at the next look, up to K
@@ -24,7 +25,7 @@ import math
 import re
 from pathlib import Path
 
-from .sequential import DEFAULT_MAX_SEEDS, boundary, describe, looks
+from .sequential import DEFAULT_MAX_SEEDS, describe, look_margins, looks
 
 CLAIM_SWEEPS = {1: ("fig1",), 2: ("fig1",), 3: ("fig4",), 4: ("fig2",), 5: ("fig4",), 6: ("walls",)}
 SETTLE_FILE = "settle.json"
@@ -75,6 +76,18 @@ def add_seeds(spec, points: list[dict], target: int):
     return dataclasses.replace(spec, extra_seeds=extra)
 
 
+def established(verdict: str, at_last_margin: str | None, without_margin: str | None) -> bool:
+    """Whether a part's verdict at a look before the last may stand (:func:`vibrobed.sequential.describe`):
+    the look's margin must have established it, so the last look's narrower margins give the same verdict
+    and infinite margins (every comparison ambiguous) do not: a verdict that needs no margin (a wrong sign,
+    a rank correlation, an onset pushed beyond a threshold by a wide margin) waits for the last look."""
+    return verdict == at_last_margin and without_margin != verdict
+
+
+def _key(k) -> str:
+    return f"{k[0]:g} (threshold)" if isinstance(k, tuple) else f"{k:g}"
+
+
 def _seed_counts(out: Path, names) -> tuple[dict, dict]:
     from .sweep import load_sweep, point_label
 
@@ -110,6 +123,9 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
     claims: dict[int, dict] = {}
     rounds = []
     computed = 0
+    last_look = len(ls) - 1
+    m_last = look_margins((K, K_SCAN), ls, last_look)
+    m_none = {k: math.inf for k in (K, K_SCAN, (K, "threshold"), (K_SCAN, "threshold"))}
     for i, n in enumerate(ls):
         if i > 0:
             configs = [cfg for spec in specs.values() for _, cfg in spec.points()]
@@ -118,9 +134,13 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
         for name, spec in specs.items():
             write_spec(spec, out / name, runs)
             gather(out / name, spec)
-        m = {K: boundary(K, ls)[i], K_SCAN: boundary(K_SCAN, ls)[i]}
+        m = look_margins((K, K_SCAN), ls, i)
         with margins(m):
             verdicts = evaluate(out)
+        with margins(m_last):
+            at_last = {v.claim: v.parts for v in evaluate(out)} if i < last_look else {}
+        with margins(m_none):
+            no_margin = {v.claim: v.parts for v in evaluate(out)} if i < last_look else {}
         now, still_open = {}, {}
         for v in verdicts:
             now[v.claim] = v.verdict
@@ -128,16 +148,19 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
                 continue
             got = parts.setdefault(v.claim, {})
             for part, pv in v.parts.items():
-                if part not in got and pv != AMBIGUOUS:
-                    got[part] = {"verdict": pv, "look": i + 1, "seeds": n}
-            current = {p: got[p]["verdict"] if p in got else pv for p, pv in v.parts.items()}
+                if part in got or pv == AMBIGUOUS:
+                    continue
+                if i < last_look and not established(pv, at_last[v.claim].get(part), no_margin[v.claim].get(part)):
+                    continue
+                got[part] = {"verdict": pv, "look": i + 1, "seeds": n}
+            current = {p: got[p]["verdict"] if p in got else AMBIGUOUS for p in v.parts}
             verdict = combine(current.values())
             if verdict != AMBIGUOUS and (verdict == NOT_REPRODUCED or all(p in got for p in v.parts)):
                 claims[v.claim] = {"verdict": verdict, "parts": current, "look": i + 1, "seeds": n,
                                    "note": f"at look {i + 1} ({n} seeds at the points of its last part)"}
             else:
                 still_open[v.claim] = [p for p in v.parts if p not in got]
-        rounds.append({"look": i + 1, "seeds": n, "margins": {str(k): c for k, c in m.items()}, "verdicts": now,
+        rounds.append({"look": i + 1, "seeds": n, "margins": {_key(k): c for k, c in m.items()}, "verdicts": now,
                        "open_parts": {str(c): ps for c, ps in still_open.items()}})
         if not still_open or i == len(ls) - 1:
             break
@@ -150,10 +173,12 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
     for c in CLAIM_SWEEPS:
         if c not in claims:
             got = parts.get(c, {})
-            claims[c] = {"verdict": AMBIGUOUS, "parts": {p: d["verdict"] for p, d in got.items()}, "look": None,
+            open_parts = last["open_parts"].get(str(c), [])
+            claims[c] = {"verdict": AMBIGUOUS, "parts": {**{p: d["verdict"] for p, d in got.items()},
+                                                         **{p: AMBIGUOUS for p in open_parts}}, "look": None,
                          "seeds": ls[-1] if len(rounds) == len(ls) else last["seeds"],
                          "note": f"undecided within {ls[-1]} seeds (still ambiguous at look {last['look']}: "
-                                 f"{', '.join(last['open_parts'].get(str(c), [])) or 'no data'})"}
+                                 f"{', '.join(open_parts) or 'no data'})"}
     for c, d in claims.items():
         d["part_looks"] = {p: g for p, g in parts.get(c, {}).items()}
     per_point, span = _seed_counts(out, [n for n in specs if (out / n / "sweep.nc").exists()])
@@ -191,15 +216,20 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
 
     from .onsets import bisection_alpha, onset_table
     from .report import ONSET_MIN_RISE, paper_grid
-    from .sweep import SweepSpec, gather, point_label, run_configs, write_spec
+    from .sweep import SweepSpec, gather, load_sweep, point_label, run_configs, write_spec
 
     out = Path(out)
     runs = out / "runs"
+    if (out / REFINE).exists():  # an earlier call's points are not this call's levels
+        import shutil
+
+        shutil.rmtree(out / REFINE)
     added: dict[float, list[float]] = {}
     extra: dict[str, list[int]] = {}
-    for _ in range(levels):
-        ds = merged_fig1(out)
-        jmax = float(np.nanmax(paper_grid(ds)["J"].mean("seed", skipna=True).values))
+    fig1 = load_sweep(out / "fig1")
+    jmax = float(np.nanmax(paper_grid(fig1)["J"].mean("seed", skipna=True).values))  # claim 2's, as in the report
+    for level in range(levels):
+        ds = fig1 if level == 0 else merged_fig1(out)  # this call's points only: a rerun bisects the same way
         table = onset_table(ds, ONSET_MIN_RISE * jmax)
         new = {}
         for tc, o in table.items():

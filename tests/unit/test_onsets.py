@@ -83,3 +83,8 @@ def test_report_section_from_the_committed_fig1_sweep(tmp_path):
         lo, hi = (float(x) for x in row[3].strip("(]").split(","))
         assert lo < a <= hi
     assert (tmp_path / "fig1" / "onsets.png").stat().st_size > 1000
+
+
+def test_a_row_without_data_has_no_onset():
+    o = onset_of(np.array([]), np.empty((0, 3)), 0.1)
+    assert o.value is None and o.n_seeds == 0

@@ -65,3 +65,24 @@ def test_margins_widen_with_the_number_of_looks_and_narrow_with_seeds():
     assert list(many) == sorted(many, reverse=True)  # t's tails thin as seeds are added
     with pytest.raises(ValueError):
         looks(2)
+
+
+def test_threshold_comparisons_keep_their_rate_with_their_own_margins():
+    # a point against an exact threshold is a one-sample test (n − 1 degrees of freedom): its own boundary
+    # keeps 1 − Φ(2) over the four looks, while the two-point margins would let it through far more often
+    from vibrobed.sequential import one_sample_z
+
+    k, n_studies = 2.0, 20_000
+    alpha = nominal_rate(k)
+    rng = np.random.default_rng(11)
+    a = rng.standard_normal((n_studies, LOOKS[-1]))
+
+    def rate(margins):
+        hit = np.zeros(n_studies, dtype=bool)
+        for i, n in enumerate(LOOKS):
+            hit |= one_sample_z(a[:, :n]) > margins[i]
+        return float(hit.mean())
+
+    se = np.sqrt(alpha * (1 - alpha) / n_studies)
+    assert abs(rate(boundary(k, LOOKS, one_sample=True)) - alpha) < 4 * se + 0.002
+    assert rate(boundary(k, LOOKS)) > 1.5 * alpha

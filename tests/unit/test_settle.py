@@ -20,7 +20,10 @@ def settled(tmp_path_factory):
 def test_every_claim_is_decided_or_said_undecided_with_its_seeds(settled):
     out, st, verdicts = settled
     assert st["looks"] == [3, 6]
-    assert [r["margins"]["2.0"] for r in st["rounds"]] == pytest.approx(list(boundary(2.0, looks(6)))[: len(st["rounds"])])
+    n = len(st["rounds"])
+    assert [r["margins"]["2"] for r in st["rounds"]] == pytest.approx(list(boundary(2.0, looks(6)))[:n])
+    assert [r["margins"]["2 (threshold)"] for r in st["rounds"]] == pytest.approx(
+        list(boundary(2.0, looks(6), one_sample=True))[:n])
     for c in map(str, range(1, 7)):
         v = st["claims"][c]
         assert v["verdict"] in report.VERDICTS
@@ -88,3 +91,33 @@ def test_max_seeds_needs_settle_and_a_number(capsys, tmp_path):
     assert main(["reproduce", "--out", str(tmp_path / "x"), "--settle", "--max-seeds", "2"]) == 2
     assert "--max-seeds" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("verdict, at_last, without, stands", [
+    (report.REPRODUCED, report.REPRODUCED, report.AMBIGUOUS, True),  # a margin established it
+    (report.NOT_REPRODUCED, report.NOT_REPRODUCED, report.AMBIGUOUS, True),
+    (report.NOT_REPRODUCED, report.AMBIGUOUS, report.NOT_REPRODUCED, False),  # a late onset made by the wide margin
+    (report.NOT_REPRODUCED, report.NOT_REPRODUCED, report.NOT_REPRODUCED, False),  # a wrong sign needs no margin
+    (report.REPRODUCED, report.AMBIGUOUS, report.AMBIGUOUS, False),
+])
+def test_an_early_verdict_stands_only_where_the_margin_established_it(verdict, at_last, without, stands):
+    from vibrobed.settle import established
+
+    assert established(verdict, at_last, without) is stands
+
+
+def test_realistic_onset_order_by_intervals():
+    import math
+
+    from vibrobed.onsets import Onset
+
+    def o(lo, hi):
+        return Onset(None if math.isinf(lo) else (lo + hi) / 2, lo, hi, 3, 0.0)
+
+    inf = math.inf
+    assert report.onset_not_earlier(o(2.6, 3.0), o(2.1, 2.5)) == report.REPRODUCED
+    assert report.onset_not_earlier(o(1.5, 1.9), o(2.1, 2.5)) == report.NOT_REPRODUCED
+    assert report.onset_not_earlier(o(2.2, 3.0), o(2.1, 2.5)) == report.AMBIGUOUS
+    assert report.onset_not_earlier(o(5.5, inf), o(2.1, 2.5)) == report.REPRODUCED  # beyond the grid at 0.001
+    assert report.onset_not_earlier(o(inf, inf), o(inf, inf)) == report.AMBIGUOUS  # neither has an onset
+    assert report.onset_not_earlier(o(1.5, 2.0), o(inf, inf)) == report.NOT_REPRODUCED
