@@ -1001,7 +1001,7 @@ def _count_finished(runs: Path) -> int:
 
 def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: str | None = None,
               workers: int | None = None, *, specs=None, progress: bool = True, mode: str | None = None,
-              settle: bool = False, max_seeds: int = 12, beyond: bool = False) -> Path:
+              settle: bool = False, max_seeds: int = 12, beyond: bool | dict = False) -> Path:
     """Run fig1, fig2, fig3, fig4 and walls into ``out/<name>/`` (shared runs in ``out/runs``), plot, report.
 
     ``specs``: replace the experiments (a dict name → SweepSpec, or a list of SweepSpecs);
@@ -1009,7 +1009,8 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     interrupted reproduction resumes. With ``settle``, seeds are then added in rounds to the
     points of undecided claims, up to ``max_seeds``, and the onsets are bisected
     (:mod:`vibrobed.settle`). With ``beyond``, the experiments beyond the paper (``preparation``,
-    ``preparation-onsets``, ``models``) run too, into ``out/<name>/`` on the same runs directory.
+    ``preparation-onsets``, ``models``; or a dict name → SweepSpec in their place) run too, into
+    ``out/<name>/`` on the same runs directory, a sweep with variants one variant at a time.
     Returns the path of ``REPORT.md``.
     """
     from .experiments import NAMES, experiment
@@ -1060,8 +1061,18 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         from .sweep import run_sweep
 
         n0 = _count_finished(out / "runs")
-        for name in sorted(BEYOND, key=lambda n: n == "models"):  # the settled reproduction's parts first
-            spec = experiment(name, quick)
+        chosen = beyond if isinstance(beyond, dict) else {n: experiment(n, quick) for n in BEYOND}
+        for name in sorted(chosen, key=lambda n: n == "models"):  # the settled reproduction's parts first
+            spec = chosen[name]
+            if spec.variants:  # one variant after another, cheapest first: a stopped study leaves whole variants
+                from .sweep import _cost
+
+                by_variant: dict[str, list] = {}
+                for coords, cfg in spec.points():
+                    by_variant.setdefault(coords["variant"], []).append(cfg)
+                for label, cfgs in sorted(by_variant.items(), key=lambda kv: sum(_cost(c) for c in kv[1])):
+                    run_configs(cfgs, runs, scheduler=scheduler, workers=workers, progress=progress,
+                                desc=f"{name}: {label}")
             ds = run_sweep(spec, out / name, scheduler=scheduler, workers=workers, progress=progress, runs_dir=runs)
             failed += [f"{name}: {f}" for f in json.loads(ds.attrs.get("failed", "[]"))]
             beyond_names.append(name)

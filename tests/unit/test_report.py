@@ -281,3 +281,17 @@ def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_p
     for r in rows:
         assert all(c.strip("*") in report.VERDICTS for c in r[1:4]) and r[4] in ("yes", "no")
         assert r[4] == ("no" if len({c for c in r[1:4]}) == 1 else "yes")
+
+
+def test_reproduce_runs_the_experiments_beyond_the_paper_variant_by_variant(tmp_path_factory):
+    out = tmp_path_factory.getbasetemp() / "tiny_paper"  # the first round's runs are reused
+    tiny = report.tiny_specs()
+    models = tiny.pop("models")
+    report.reproduce(out, specs={"fig4": tiny["fig4"]}, workers=2, progress=False, mode="tiny (test)",
+                     beyond={"models": models})
+    meta = json.loads((out / "reproduce.json").read_text())
+    assert set(meta["phases_s"]) == {"first round", "beyond the paper"}
+    ds = xr.open_dataset(out / "models" / "sweep.nc")
+    assert (ds["status"] == "ok").all() and list(ds["variant"].values) == list(models.variants)
+    md = (out / "REPORT.md").read_text()
+    assert all(label in md for label in models.variants)
