@@ -121,3 +121,16 @@ def test_realistic_onset_order_by_intervals():
     assert report.onset_not_earlier(o(5.5, inf), o(2.1, 2.5)) == report.REPRODUCED  # beyond the grid at 0.001
     assert report.onset_not_earlier(o(inf, inf), o(inf, inf)) == report.AMBIGUOUS  # neither has an onset
     assert report.onset_not_earlier(o(1.5, 2.0), o(inf, inf)) == report.NOT_REPRODUCED
+
+
+@pytest.mark.slow
+def test_settle_runs_unchanged_on_a_dask_cluster(tmp_path):
+    # the same rounds on a Dask LocalCluster give the same decisions and seed counts as on the process pool
+    tiny = report.tiny_specs()
+    specs = {k: tiny[k] for k in ("fig4", "walls")}
+    report.reproduce(tmp_path / "pool", specs=dict(specs), workers=2, progress=False, mode="tiny (test)", settle=True,
+                     max_seeds=6)
+    report.reproduce(tmp_path / "dask", specs=dict(specs), scheduler="local", workers=2, progress=False,
+                     mode="tiny (test)", settle=True, max_seeds=6)
+    a, b = (json.loads((tmp_path / d / "settle.json").read_text()) for d in ("pool", "dask"))
+    assert a["claims"] == b["claims"] and a["per_point"] == b["per_point"]
