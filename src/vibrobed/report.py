@@ -88,7 +88,7 @@ class Comparison:
             return f"no data ({self.note})" if self.note else "no data"
         z = self.z
         ztxt = f"{z:.1f}" if math.isfinite(z) else ("∞" if z > 0 else "−∞")
-        return f"Δ = {self.diff:.3g} ± {self.se:.2g} ({ztxt} s.e.; needs > {self.k:g})"
+        return f"Δ = {self.diff:.3g} ± {self.se:.2g} ({ztxt} s.e.; needs > {self.k:.3g})"
 
 
 _MARGINS: dict = {}  # nominal k (and (k, "threshold")) → the margin in force (the settled reproduction widens them)
@@ -591,7 +591,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
     settled = meta.get("settle")
     b.append(("h2", "Verdicts"))
     if settled:
-        b += settled_blocks(settled, verdicts)
+        b += settled_blocks(settled, verdicts, out)
     else:
         b.append(("table", ["claim (SPEC §9)", "verdict", "parts"],
                   [[f"{v.claim}. {v.text}", f"**{v.verdict}**", "; ".join(f"{k}: {p}" for k, p in v.parts.items())]
@@ -872,7 +872,54 @@ def preparation_blocks(out: Path) -> list[tuple]:
     return b
 
 
-def settled_blocks(settled: dict, verdicts: list[Verdict]) -> list[tuple]:
+def why_undecided(out: Path, settled: dict) -> dict[str, list[str]]:
+    """For each claim still undecided after the last look, why: per open part, its evidence at the last
+    look's margins (claim 2: where its onset lies against the rule's band, on the grid and bisected)."""
+    from .onsets import onset_table
+    from .sequential import look_margins
+    from .settle import merged_fig1
+
+    ls = tuple(settled["looks"])
+    with margins(look_margins((K, K_SCAN), ls, len(ls) - 1)):
+        vs = {str(v.claim): v for v in evaluate(out)}
+    table = None
+    reasons: dict[str, list[str]] = {}
+    for c, st in settled["claims"].items():
+        if st["verdict"] != AMBIGUOUS:
+            continue
+        lines = []
+        for part in [p for p, pv in st["parts"].items() if pv == AMBIGUOUS]:
+            v = vs[c]
+            if c == "2" and part.startswith("large t_c = "):
+                tc = float(part.split("= ")[1])
+                grid_a = next((a for t, a in v.data.get("onsets", {}).items() if math.isclose(t, tc)), None)
+                if table is None and (out / "fig1" / "sweep.nc").exists():
+                    table = onset_table(merged_fig1(out), v.data.get("min_rise", 0.0))
+                o = next((o for t, o in (table or {}).items() if math.isclose(t, tc)), None)
+                txt = (f"{part}: the grid onset α_c = {'none' if grid_a is None else f'{grid_a:g}'} (at the last "
+                       f"look's margins) against the rule's band ({ONSET_LARGE_OK:g}, {ONSET_LARGE_MAX:g}], which it "
+                       f"calls ambiguous")
+                if o is not None and o.value is not None:
+                    from .onsets import grid_bracket
+
+                    row = merged_fig1(out)["J"].sel(contact_time=tc, method="nearest").dropna("alpha", how="all")
+                    br = grid_bracket(row["alpha"].values.tolist(), o)
+                    txt += f"; on the bisected grid α_c = {o.text()} ({o.n_seeds} seeds)"
+                    if br is not None:
+                        txt += f", in the grid interval ({br[0]:g}, {br[1]:g}]"
+                    if ONSET_LARGE_OK < o.lo and o.hi <= ONSET_LARGE_MAX:
+                        txt += (": the onset lies inside that band, between the rule's 'near α ≈ 1' "
+                                f"(≤ {ONSET_LARGE_OK:g}) and 'late' (> {ONSET_LARGE_MAX:g}), so more seeds would narrow "
+                                "its interval without leaving the band")
+                lines.append(txt)
+            else:
+                note = next((n for n in v.notes if n.startswith(part)), None)
+                lines.append(f"{note} (at the last look's margins)" if note else f"{part}: ambiguous at the last look")
+        reasons[c] = lines
+    return reasons
+
+
+def settled_blocks(settled: dict, verdicts: list[Verdict], out: Path | None = None) -> list[tuple]:
     """The settled reproduction's verdicts (:mod:`vibrobed.settle`), with the fixed-margin ones beside."""
     fixed = {str(v.claim): v for v in verdicts}
     rows = []
@@ -889,7 +936,17 @@ def settled_blocks(settled: dict, verdicts: list[Verdict]) -> list[tuple]:
               f"{K_SCAN:g} s.e. whatever the number of seeds) is kept beside the settled verdict: applied after "
               f"repeated looks it would overstate the evidence, which is why the settled verdict uses the widened "
               f"margins of the design."),
-    ]
+    ] + _why_blocks(out, settled)
+
+
+def _why_blocks(out: Path | None, settled: dict) -> list[tuple]:
+    if out is None:
+        return []
+    why = why_undecided(out, settled)
+    if not why:
+        return []
+    items = [f"claim {c}: " + "; ".join(lines) for c, lines in why.items()]
+    return [("p", "**Why the undecided claims stay undecided** (their open parts, at the last look):"), ("ul", items)]
 
 
 def _md_cell(text: str) -> str:

@@ -134,3 +134,16 @@ def test_settle_runs_unchanged_on_a_dask_cluster(tmp_path):
                      mode="tiny (test)", settle=True, max_seeds=6)
     a, b = (json.loads((tmp_path / d / "settle.json").read_text()) for d in ("pool", "dask"))
     assert a["claims"] == b["claims"] and a["per_point"] == b["per_point"]
+
+
+def test_the_report_says_why_each_undecided_claim_stays_undecided(settled):
+    out, st, _ = settled
+    why = report.why_undecided(out, st)
+    undecided = {c for c, v in st["claims"].items() if v["verdict"] == report.AMBIGUOUS}
+    assert set(why) == undecided
+    md = (out / "REPORT.md").read_text()
+    for c in undecided:
+        open_parts = [p for p, v in st["claims"][c]["parts"].items() if v == report.AMBIGUOUS]
+        assert len(why[c]) == len(open_parts) and all(line.startswith(p) for line, p in zip(why[c], open_parts))
+    if undecided:
+        assert "Why the undecided claims stay undecided" in md
