@@ -563,8 +563,10 @@ def _spec_rows(out: Path, names) -> list[list[str]]:
             most = max(len(set(spec.seeds) | set(v)) for v in spec.extra_seeds.values())
             seeds = (f"{seeds}; up to {most} at {len(spec.extra_seeds)} points" if spec.seeds else
                      f"per point, up to {most} (at {len(spec.extra_seeds)} points)")
+        cost = (f"{ds.attrs.get('core_hours', math.nan):.2f} ({100 * ds.attrs.get('preparation_share', math.nan):.0f} %)"
+                if ds is not None else "—")
         rows.append([name, grid, fixed, seeds, str(len(st)), str(st.count("ok")),
-                     str(st.count("failed")), str(st.count("missing"))])
+                     str(st.count("failed")), str(st.count("missing")), cost])
     return rows
 
 
@@ -609,7 +611,12 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         f"started {meta.get('started', '?')}; executor: {meta.get('scheduler') or 'local process pool'}, "
         f"workers {meta.get('workers') or 'all CPUs'}",
     ]))
-    b.append(("table", ["sweep", "grid", "fixed settings", "seeds", "runs", "ok", "failed", "missing"], _spec_rows(out, names)))
+    b.append(("table", ["sweep", "grid", "fixed settings", "seeds", "runs", "ok", "failed", "missing",
+                        "core-hours (preparing beds)"], _spec_rows(out, names)))
+    b.append(("p", "Core-hours: the finished runs' wall times, one core each, each run once within a sweep (sweeps share "
+                   "runs, so the column does not add up to the study's total); in brackets the share spent settling "
+                   "and tapping beds (a settled bed is shared by all runs of its preparation, e.g. every α of Fig. 1 "
+                   "at one t_c and seed)."))
     failed = meta.get("failed") or []
     if failed:
         b.append(("p", f"**{len(failed)} failed point(s)** (left out of every mean):"))
