@@ -860,7 +860,9 @@ def preparation_blocks(out: Path) -> list[tuple]:
                   "yes" if any(v and v != ref for v in vs.values()) else "no")
         rows.append([str(claim), *cells, change])
     if grid is not None:
-        jmax = float(np.nanmax(grid["J"].mean("seed").values))
+        fig1 = paper_grid(_sweep(out, "fig1"))  # claim 2's minimum rise, the same for every preparation
+        ref = fig1 if fig1 is not None else grid
+        jmax = float(np.nanmax(ref["J"].mean("seed").values))
         for lab in labels:
             s_ = sub(grid, lab)
             if s_ is None:
@@ -871,6 +873,10 @@ def preparation_blocks(out: Path) -> list[tuple]:
     b.append(("table", ["claim", *labels, "verdict changes?"], rows))
     b.append(("table", ["preparation", "onset α_c [90 % interval] per t_c (cs)"],
               onset_rows or [[lab, "not yet run"] for lab in labels]))
+    b.append(("p", "The onsets here use claim 2's minimum rise for every preparation, on Fig. 1's grid without "
+                   "bisection and with 3 seeds: compare the preparations with each other. Where J(α) has a kink "
+                   "inside a grid interval the interpolated onset is biased low; the bisected onsets above (tapped "
+                   "bed) remove that bias."))
     for name, cap in (("preparation", "J and σ versus t_c at α = 2 per preparation."),
                       ("preparation-onsets", "Onsets α_c(t_c) per preparation, with 90 % bootstrap intervals.")):
         fig = out / name / ("models.png" if name == "preparation" else "onsets.png")
