@@ -605,6 +605,11 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         f"wall time of the whole reproduction: {_wall_text(meta.get('wall_time_s'))}; runs computed now: "
         f"{meta.get('computed', '?')}, reused from earlier: {meta.get('reused', '?')}; summed run wall time "
         f"{_fmt(meta.get('run_seconds', math.nan), '.0f')} s",
+        *[f"the runs behind {what} ({st['runs']} runs): computed between {st['first_start']} and {st['last_end']}, "
+          f"{_wall_text(st['wall_s'])} of wall time over however many invocations built this directory, "
+          f"{st['core_hours']:.2f} core-hours" for what, st in
+          (("everything but the experiment `models`", (meta.get("study") or {}).get("without models", {})),
+           ("the whole directory", (meta.get("study") or {}).get("all", {}))) if st.get("runs")],
         f"vibrobed {info.get('vibrobed', '?')} (git {info.get('git_commit') or 'unknown'}), Python {info.get('python', '?')}, "
         f"numpy {info.get('numpy', '?')}, numba {info.get('numba', '?')}",
         f"machine: {info.get('platform', '?')}, {info.get('processor', '?')}, {info.get('cpu_count', '?')} CPUs",
@@ -1063,6 +1068,35 @@ def _tiny_models() -> dict:
     return {k: {**v, "dt_fraction": min(v.get("dt_fraction", 50.0), 100.0)} for k, v in MODELS.items()}
 
 
+def study_span(out: Path, names) -> dict[str, Any]:
+    """When the finished runs behind the sweeps ``names`` of ``out`` were computed, whatever the invocations
+    (a study resumed after a stop spans several): the first start (a run's end minus its wall time), the last
+    end, the wall time between them, and the core-hours (each distinct run once)."""
+    from .results import SUMMARY_FILE
+    from .sweep import runs_dir_of
+
+    ends, walls = {}, {}
+    for name in names:
+        ds = _sweep(out, name)
+        if ds is None:
+            continue
+        runs = runs_dir_of(out / name)
+        for key, st in zip(ds["run_key"].values.ravel(), ds["status"].values.ravel()):
+            f = runs / str(key) / SUMMARY_FILE
+            if st == "ok" and f.exists():
+                w = json.loads(f.read_text()).get("wall_time_s")
+                if isinstance(w, int | float):
+                    ends[str(key)], walls[str(key)] = f.stat().st_mtime, float(w)
+    if not ends:
+        return {"runs": 0}
+    start = min(ends[k] - walls[k] for k in ends)
+    end = max(ends.values())
+    fmt = "%Y-%m-%d %H:%M:%S UTC"
+    return {"runs": len(ends), "first_start": time.strftime(fmt, time.gmtime(start)),
+            "last_end": time.strftime(fmt, time.gmtime(end)), "wall_s": end - start,
+            "core_hours": sum(walls.values()) / 3600.0, "sweeps": list(names)}
+
+
 def _count_finished(runs: Path) -> int:
     from .results import is_finished
 
@@ -1162,10 +1196,13 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
                 if math.isfinite(w):
                     per_run[str(key)] = float(w)
     run_seconds = sum(per_run.values())
+    present = [n for n in [*specs, "fig1-refine", "preparation", "preparation-onsets", "models"]
+               if (out / n / "sweep.nc").exists()]
+    study = {"without models": study_span(out, [n for n in present if n != "models"]), "all": study_span(out, present)}
     argv = " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "vibrobed" else ""
     meta = {
         "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": max(0, len(asked) - computed[0]),
-        "run_seconds": run_seconds, "phases_s": phases, "scheduler": scheduler, "workers": workers, "failed": failed,
+        "run_seconds": run_seconds, "phases_s": phases, "study": study, "scheduler": scheduler, "workers": workers, "failed": failed,
         "machine": machine_info(), "command": f"vibrobed {argv}" if argv else "vibrobed.report.reproduce(...)",
     }
     if settled is not None:
