@@ -211,7 +211,9 @@ def params_text(data: SweepData, skip=()) -> str:
     if b.get("gravity", 1.0) != 1.0:
         parts.append(f"g = {b['gravity']:g} mm/cs²")
     parts.append(f"{b['periods']} periods after {b['transient']}")
-    parts.append(f"{data.n_seeds} seed{'s' if data.n_seeds != 1 else ''}")
+    ok = (data.ds["status"] == "ok").sum("seed").values if "status" in data.ds else np.array([data.n_seeds])
+    lo, hi = (int(ok.min()), int(ok.max())) if ok.size else (data.n_seeds, data.n_seeds)
+    parts.append(f"{hi} seed{'s' if hi != 1 else ''}" if lo == hi else f"{lo}–{hi} seeds a point")
     return ", ".join(parts)
 
 
