@@ -1033,10 +1033,14 @@ def write_report(out: str | Path, meta: dict[str, Any] | None = None) -> Path:
     atomic_write_text(out / "REPORT.md", markdown)
     atomic_write_text(out / "REPORT.html", render_html(markdown, out))
     table = {str(v.claim): {"claim": v.text, "verdict": v.verdict, "parts": v.parts} for v in verdicts}
-    for c, st in (meta.get("settle") or {}).get("claims", {}).items():
+    settled = meta.get("settle") or {}
+    why = why_undecided(out, settled) if settled.get("claims") else {}
+    for c, st in settled.get("claims", {}).items():
         # the settled verdict leads; the fixed-margin rule's verdict on all seeds stays beside it
         table[c] = {"claim": table[c]["claim"], "verdict": st["verdict"], "parts": st["parts"], "seeds": st["seeds"],
                     "decided_at_look": st["look"], "verdict_fixed_margin": table[c]["verdict"]}
+        if c in why:
+            table[c]["undecided"] = f"not decided within {settled['max_seeds']} seeds: " + "; ".join(why[c])
     atomic_write_text(out / "verdicts.json", json.dumps(table, indent=2) + "\n")
     return out / "REPORT.md"
 

@@ -147,3 +147,5 @@ def test_the_report_says_why_each_undecided_claim_stays_undecided(settled):
         assert len(why[c]) == len(open_parts) and all(line.startswith(p) for line, p in zip(why[c], open_parts))
     if undecided:
         assert "Why the undecided claims stay undecided" in md
+    verdicts = json.loads((out / "verdicts.json").read_text())
+    assert {c for c, v in verdicts.items() if "undecided" in v} == undecided
