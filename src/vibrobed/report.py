@@ -826,7 +826,9 @@ def beyond_blocks(out: Path) -> list[tuple]:
         rows.append([label, f"**{v3.verdict}**", f"**{v5.verdict}**", str(n)])
     b.append(("table", ["contact model", "claim 3: J falls with t_c", "claim 5: rise where σ ≈ 1, σ ≫ 1 at small t_c",
                         "seeds per point (least)"], rows))
-    b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run."))
+    b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run. The engine runs "
+                   "(`--engine event`), but its agreement with the soft engine as t_c falls is not yet shown "
+                   "(docs/event-engine.md), so it is not yet a point of this study."))
     if ds is not None and (out / "models" / "models.png").exists():
         b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
                                               "(mean ± s.e. over seeds; single seeds faint)."))
