@@ -171,6 +171,16 @@ def _less(evt, a, b):
     return ta < tb or (ta == tb and a < b)
 
 
+@njit(cache=True, inline="always")
+def _swap(heap, hpos, a, b):
+    """Swap heap slots a and b and keep hpos (grain -> slot) in step."""
+    t = heap[a]
+    heap[a] = heap[b]
+    heap[b] = t
+    hpos[heap[a]] = a
+    hpos[heap[b]] = b
+
+
 @njit(cache=True)
 def heap_fix(heap, hpos, evt, i, n):
     """Restore the order of the heap (its first n entries) after grain i's event time changed."""
@@ -179,11 +189,7 @@ def heap_fix(heap, hpos, evt, i, n):
     while k > 0:
         p = (k - 1) >> 1
         if _less(evt, heap[k], heap[p]):
-            a = heap[p]
-            heap[p] = heap[k]
-            heap[k] = a
-            hpos[heap[p]] = p
-            hpos[heap[k]] = k
+            _swap(heap, hpos, k, p)
             k = p
         else:
             break
@@ -197,11 +203,7 @@ def heap_fix(heap, hpos, evt, i, n):
         if r < n and _less(evt, heap[r], heap[l]):
             best = r
         if _less(evt, heap[best], heap[k]):
-            a = heap[best]
-            heap[best] = heap[k]
-            heap[k] = a
-            hpos[heap[best]] = best
-            hpos[heap[k]] = k
+            _swap(heap, hpos, k, best)
             k = best
         else:
             break
