@@ -244,14 +244,19 @@ def onset(alphas: list[float], stats: list[Stat], min_rise: float = 0.0, k: floa
     return None
 
 
+def onset_min_rise(ds) -> tuple[float, float]:
+    """(the largest seed-mean J of ``ds``, claim 2's minimum rise for an onset: ONSET_MIN_RISE × it; 0 without data)."""
+    mean_all = ds["J"].mean("seed", skipna=True).values
+    jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
+    return jmax, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0
+
+
 def claim2(ds) -> Verdict:
     """Onset near α ≈ 1 for large t_c, above α = 2 for the smallest t_c."""
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return _no_data(2, RULE2, "the fig1 sweep (dims contact_time × alpha) is missing")
     tcs = sorted(ds["contact_time"].values.tolist(), reverse=True)
-    mean_all = ds["J"].mean("seed", skipna=True).values
-    jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
-    min_rise = ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0
+    jmax, min_rise = onset_min_rise(ds)
     large = [t for t in tcs if t >= LARGE_TC] or tcs[:1]
     small = tcs[-1] if len(tcs) > 1 and tcs[-1] not in large else None
     rows, parts, onsets = [], {}, {}
@@ -772,9 +777,7 @@ def realistic_blocks(out: Path) -> list[tuple]:
         rows += [["(i) J(α = 2)", "not yet run", "—", "—"], [f"(ii) σ > {SIGMA_BIG:g}", "not yet run", "—", "—"]]
     if ready(fig1) is not None and "alpha" in fig1.dims:
         merged = merged_fig1(out)
-        mean_all = paper_grid(fig1)["J"].mean("seed", skipna=True).values
-        jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
-        table = onset_table(merged, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0)
+        table = onset_table(merged, onset_min_rise(paper_grid(fig1))[1])
         real = next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
         others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
         ref_tc = min(others) if others else None
@@ -868,14 +871,13 @@ def preparation_blocks(out: Path) -> list[tuple]:
         rows.append([str(claim), *cells, change])
     if grid is not None:
         fig1 = paper_grid(_sweep(out, "fig1"))  # claim 2's minimum rise, the same for every preparation
-        ref = fig1 if fig1 is not None else grid
-        jmax = float(np.nanmax(ref["J"].mean("seed").values))
+        rise = onset_min_rise(fig1 if fig1 is not None else grid)[1]
         for lab in labels:
             s_ = sub(grid, lab)
             if s_ is None:
                 onset_rows.append([lab, "not yet run"])
                 continue
-            t = onset_table(s_, ONSET_MIN_RISE * jmax)
+            t = onset_table(s_, rise)
             onset_rows.append([lab, "; ".join(f"{tc:g}: {o.text()}" for tc, o in t.items())])
     b.append(("table", ["claim", *labels, "verdict changes?"], rows))
     b.append(("table", ["preparation", "onset α_c [90 % interval] per t_c (cs)"],

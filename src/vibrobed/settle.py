@@ -47,28 +47,13 @@ def feeds(part: str, coords: dict) -> bool:
     return m is None or tc is None or math.isclose(tc, float(m.group(1)), rel_tol=1e-6)
 
 
-def seeds_at(spec, point: dict) -> list[int]:
-    """The seeds ``spec`` asks for at one grid point (its coordinates without the seed)."""
-    from .sweep import point_label
-
-    return [*spec.seeds, *(s for s in spec.extra_seeds.get(point_label(point), []) if s not in spec.seeds)]
-
-
-def grid_points(spec) -> list[dict]:
-    """The grid points of ``spec`` (coordinates without the seed)."""
-    import itertools
-
-    names = spec.dims[:-1]
-    return [dict(zip(names, v)) for v in itertools.product(*(spec.axis(n) for n in names))]
-
-
 def add_seeds(spec, points: list[dict], target: int):
     """``spec`` with the seeds at ``points`` raised to ``target`` (new seeds: the next unused integers)."""
     from .sweep import point_label
 
     extra = {k: list(v) for k, v in spec.extra_seeds.items()}
     for p in points:
-        have = seeds_at(spec, p)
+        have = spec.seeds_at(p)
         nxt = max(have) + 1
         new = list(range(nxt, nxt + max(0, target - len(have))))
         if new:
@@ -167,7 +152,7 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
         for c, open_parts in still_open.items():
             for name in CLAIM_SWEEPS[c]:
                 if name in specs:
-                    pts = [p for p in grid_points(specs[name]) if any(feeds(part, p) for part in open_parts)]
+                    pts = [p for p in specs[name].grid_points() if any(feeds(part, p) for part in open_parts)]
                     specs[name] = add_seeds(specs[name], pts, ls[i + 1])
     last = rounds[-1]
     for c in CLAIM_SWEEPS:
@@ -215,7 +200,7 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
     import numpy as np
 
     from .onsets import bisection_alpha, onset_table
-    from .report import ONSET_MIN_RISE, paper_grid
+    from .report import onset_min_rise, paper_grid
     from .sweep import SweepSpec, gather, load_sweep, point_label, run_configs, write_spec
 
     out = Path(out)
@@ -227,10 +212,10 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
     added: dict[float, list[float]] = {}
     extra: dict[str, list[int]] = {}
     fig1 = load_sweep(out / "fig1")
-    jmax = float(np.nanmax(paper_grid(fig1)["J"].mean("seed", skipna=True).values))  # claim 2's, as in the report
+    rise = onset_min_rise(paper_grid(fig1))[1]  # claim 2's, as in the report
     for level in range(levels):
         ds = fig1 if level == 0 else merged_fig1(out)  # this call's points only: a rerun bisects the same way
-        table = onset_table(ds, ONSET_MIN_RISE * jmax)
+        table = onset_table(ds, rise)
         new = {}
         for tc, o in table.items():
             row = ds["J"].sel(contact_time=tc).dropna("alpha", how="all")

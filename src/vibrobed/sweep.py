@@ -95,12 +95,18 @@ class SweepSpec:
 
     def points(self) -> Iterator[tuple[dict[str, Any], RunConfig]]:
         """(coordinates, config) for every point of the grid × its seeds (a bad point raises ConfigError)."""
-        names = self.dims[:-1]
-        for values in itertools.product(*(self.axis(n) for n in names)):
-            point = dict(zip(names, values))
-            extra = [s for s in self.extra_seeds.get(point_label(point), []) if s not in self.seeds]
-            for seed in (*self.seeds, *extra):
+        for point in self.grid_points():
+            for seed in self.seeds_at(point):
                 yield self._point({**point, "seed": seed})
+
+    def grid_points(self) -> list[dict[str, Any]]:
+        """The grid points (coordinates without the seed), in the order of :meth:`points`."""
+        names = self.dims[:-1]
+        return [dict(zip(names, v)) for v in itertools.product(*(self.axis(n) for n in names))]
+
+    def seeds_at(self, point: dict[str, Any]) -> list[int]:
+        """The seeds asked for at one grid point: ``seeds``, then its ``extra_seeds``."""
+        return [*self.seeds, *(s for s in self.extra_seeds.get(point_label(point), []) if s not in self.seeds)]
 
     def _point(self, coords: dict[str, Any]) -> tuple[dict[str, Any], RunConfig]:
         settings = {k: v for k, v in coords.items() if k != "variant"}

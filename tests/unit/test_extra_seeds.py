@@ -5,7 +5,7 @@ import json
 import pytest
 
 from vibrobed.config import ConfigError
-from vibrobed.settle import add_seeds, feeds, grid_points, seeds_at
+from vibrobed.settle import add_seeds, feeds
 from vibrobed.sweep import SweepSpec, gather, load_spec, point_label, write_spec
 
 BASE = dict(n_grains=20, width=5.0, periods=2, transient=1)
@@ -17,15 +17,15 @@ def _spec(**kw):
 
 def test_extra_seeds_run_only_where_asked_and_the_seed_axis_is_the_union():
     spec = add_seeds(_spec(), [{"contact_time": 0.1, "alpha": 2.0}], 6)
-    assert seeds_at(spec, {"contact_time": 0.1, "alpha": 2.0}) == [0, 1, 2, 3, 4, 5]
-    assert seeds_at(spec, {"contact_time": 0.222, "alpha": 2.0}) == [0, 1, 2]
+    assert spec.seeds_at({"contact_time": 0.1, "alpha": 2.0}) == [0, 1, 2, 3, 4, 5]
+    assert spec.seeds_at({"contact_time": 0.222, "alpha": 2.0}) == [0, 1, 2]
     points = list(spec.points())
     assert len(points) == 4 * 3 + 3  # three more runs, at one point
     assert spec.axis("seed") == [0, 1, 2, 3, 4, 5]
     assert {c["seed"] for c, _ in points if c["contact_time"] == 0.222} == {0, 1, 2}
-    again = add_seeds(spec, grid_points(spec), 6)  # raising to a count: the point that has 6 gets none
-    assert seeds_at(again, {"contact_time": 0.1, "alpha": 2.0}) == [0, 1, 2, 3, 4, 5]
-    assert seeds_at(again, {"contact_time": 0.222, "alpha": 1.0}) == [0, 1, 2, 3, 4, 5]
+    again = add_seeds(spec, spec.grid_points(), 6)  # raising to a count: the point that has 6 gets none
+    assert again.seeds_at({"contact_time": 0.1, "alpha": 2.0}) == [0, 1, 2, 3, 4, 5]
+    assert again.seeds_at({"contact_time": 0.222, "alpha": 1.0}) == [0, 1, 2, 3, 4, 5]
 
 
 def test_extra_seeds_survive_the_spec_file_and_unasked_seeds_are_not_missing(tmp_path):
