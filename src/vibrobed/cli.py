@@ -181,7 +181,8 @@ def human_summary(s: dict, out: Path | None = None) -> str:
     ]
     if s.get("engine") == "event":
         lines[-1] = (f"  event engine: {s['events']} collisions at {_fmt(s['events_per_s'], '.3g')} events/s, "
-                     f"TC model made {_fmt(s['tc_elastic_fraction'], '.3g')} of them elastic; "
+                     f"TC model made {_fmt(s['tc_elastic_fraction'], '.3g')} of them elastic, "
+                     f"{_fmt(s.get('rest_fraction'), '.3g')} ended at rest; "
                      f"wall time {_fmt(s['wall_time_s'], '.3g')} s")
     if s.get("compacted"):
         lines.append("  note: h_cm < h_cm0 — shaking compacted the bed, so sigma < 0")

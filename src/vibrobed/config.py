@@ -50,14 +50,19 @@ LATER_DEFAULTS = {
     "contact_law": "linear", "reference_velocity": 1.0, "friction_coefficient": None,
     "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
     "engine": "soft", "event_samples_per_period": 2000, "event_cap_per_period": 10**8, "event_prepare_contact_time": 0.01,
-    "event_core_slack": 1e-4,
+    "event_core_slack": 1e-4, "event_resting": True,
 }
 ENGINES = ("soft", "event")
 
 
 def keyed(settings: dict[str, Any]) -> dict[str, Any]:
-    """``settings`` without the later settings that hold their defaults (see LATER_DEFAULTS)."""
-    return {k: v for k, v in settings.items() if not (k in LATER_DEFAULTS and v == LATER_DEFAULTS[k])}
+    """``settings`` without the later settings that hold their defaults (see LATER_DEFAULTS).
+
+    ``event_resting`` is kept in an event run's key even at its default: event runs made before resting
+    contacts existed ran the TC model alone, so they must not share a key with the runs made since."""
+    event = settings.get("engine", "soft") == "event"
+    return {k: v for k, v in settings.items()
+            if not (k in LATER_DEFAULTS and v == LATER_DEFAULTS[k] and not (event and k == "event_resting"))}
 
 
 class ConfigError(ValueError):
@@ -121,6 +126,9 @@ class RunConfig:
                                           "(event storm, inelastic collapse)", lo=1, hi=10**15)
     event_prepare_contact_time: float = _f(0.01, "event engine: the bed is prepared by the soft engine at "
                                                  "max(contact_time, this)", "cs", lo=0.0, lo_open=True)
+    event_resting: bool = _f(True, "event engine: resting contacts (a grain whose impact on the bottom or on a resting grain "
+                                   "below it the TC model flags as an enduring contact, or whose rebound would return within "
+                                   "t_c, rests there until the lift-off); false: the TC model alone")
     event_core_slack: float = _f(1e-4, "event engine: the hard disks' diameter is d0 (1 - this); a box L = 13 d0 holds a "
                                        "row of 13 disks of d0 only with zero slack (an infinitely fast Newton's cradle)",
                                  lo=0.0, hi=0.01)

@@ -106,7 +106,8 @@ class EventSimulation(TimeAverages):
     def __init__(self, positions, velocities=None, *, rules: CollisionRules | ContactParameters,
                  container: Container, dt: float, diameter: float = 2.0, gravity: float = 1.0,
                  tc_time: float | None = None, samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
-                 max_events_per_period: float = 1e8, step: int = 0, height_hint: float | None = None):
+                 max_events_per_period: float = 1e8, step: int = 0, height_hint: float | None = None,
+                 resting: bool = True):
         pos = np.asarray(positions, dtype=np.float64)
         if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
             raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
@@ -124,6 +125,7 @@ class EventSimulation(TimeAverages):
         self.step = int(step)
         self.samples_per_period = int(samples_per_period)
         self.max_events_per_period = float(max_events_per_period)
+        self.resting = bool(resting)
         self.radii = np.full(self.n, 0.5 * self.diameter)
         self.masses = np.ones(self.n)
         self.max_diameter = self.diameter
@@ -133,14 +135,14 @@ class EventSimulation(TimeAverages):
         self.nx = max(1, int(width / (self.diameter + 4.0 * self.cell_margin)))
         top = max(float(pos[:, 1].max()), self.diameter) if height_hint is None else float(height_hint)
         self.nz = max(1, int(2.0 * top / self.diameter) + 2)
-        self.st = np.zeros((self.n, 7))
+        self.st = np.zeros((self.n, ev.N_ST))
         self.tlast = np.full(self.n, -np.inf)
         self.count = np.zeros(self.n, np.int64)
         self.cx = np.zeros(self.n, np.int64)
         self.cz = np.zeros(self.n, np.int64)
         self.obs = np.zeros(4)
         self.sample_k = np.zeros(1, np.int64)
-        self.totals = np.zeros(4, np.int64)  # events popped, pair, wall, elastic collisions
+        self.totals = np.zeros(6, np.int64)  # events popped, pair, wall, elastic collisions, comings to rest, lift-offs
         self._report = np.zeros(ev.N_REPORT, np.int64)
         self._rtime = np.zeros(1)
         self._params()
@@ -176,6 +178,7 @@ class EventSimulation(TimeAverages):
         P[ev.P_FTOL] = ROOT_TOLERANCE
         P[ev.P_HMIN] = ROOT_MIN_STEP
         P[ev.P_CELL_MARGIN] = self.cell_margin
+        P[ev.P_REST] = 1.0 if self.resting else 0.0
         self.P = P
         self.IP = np.array([self.nx, self.nz, 0], np.int64)
         self._events_unit = period
@@ -186,6 +189,7 @@ class EventSimulation(TimeAverages):
         self.st[:, 1] = pos[:, 1]
         self.st[:, 2] = vel[:, 0]
         self.st[:, 3] = vel[:, 1]
+        self.st[:, ev.REST] = 0.0
         self._set_clock(t)
         head = np.full(self.nx * self.nz, -1, np.int64)
         nxt = np.full(self.n, -1, np.int64)
@@ -226,7 +230,8 @@ class EventSimulation(TimeAverages):
         rep[:] = 0
         ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, self.sample_k, self.P, self.IP,
                       self.obs, rep, self._rtime)
-        self.totals += (rep[ev.R_EVENTS], rep[ev.R_PAIR], rep[ev.R_WALL], rep[ev.R_ELASTIC])
+        self.totals += (rep[ev.R_EVENTS], rep[ev.R_PAIR], rep[ev.R_WALL], rep[ev.R_ELASTIC], rep[ev.R_REST],
+                        rep[ev.R_WAKE])
         if rep[ev.R_STATUS] != 0:
             code = int(rep[ev.R_STATUS])
             i, j = int(rep[ev.R_GRAIN]), int(rep[ev.R_OTHER])
@@ -282,6 +287,16 @@ class EventSimulation(TimeAverages):
         return int(self.totals[1] + self.totals[2])
 
     @property
+    def rests(self) -> int:
+        """How many times a grain came to rest (resting contacts)."""
+        return int(self.totals[4])
+
+    @property
+    def resting_now(self) -> int:
+        """Grains at rest on their supports now."""
+        return int(np.count_nonzero(self.st[:, ev.REST]))
+
+    @property
     def tc_elastic_fraction(self) -> float:
         """Share of the collisions the TC rule made elastic."""
         n = self.collisions
@@ -301,6 +316,8 @@ class EventSimulation(TimeAverages):
 
     def set_state(self, state) -> None:
         st = np.asarray(state["ev_st"], dtype=np.float64)
+        if st.ndim == 2 and st.shape[0] == self.n and st.shape[1] == ev.N_ST - 1:  # written before resting contacts
+            st = np.concatenate([st, np.zeros((self.n, 1))], axis=1)
         if st.shape != self.st.shape:
             raise ValueError(f"state has shape {st.shape}, expected {self.st.shape}")
         self.step = int(state["step"])
@@ -313,7 +330,9 @@ class EventSimulation(TimeAverages):
         self.cx[...] = cells[0]
         self.cz[...] = cells[1]
         self.sample_k[...] = np.asarray(state["ev_sample_k"], dtype=np.int64)
-        self.totals[...] = np.asarray(state["ev_totals"], dtype=np.int64)
+        tot = np.asarray(state["ev_totals"], dtype=np.int64)
+        self.totals[...] = 0
+        self.totals[: tot.size] = tot
         self.obs[...] = np.asarray(state["obs"], dtype=np.float64)
 
 

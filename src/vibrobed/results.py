@@ -32,7 +32,7 @@ SUMMARY_KEYS = (
     "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
     "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
     "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
-    "steps_per_s", "engine", "events", "events_per_s", "tc_elastic_fraction", "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
+    "steps_per_s", "engine", "events", "events_per_s", "tc_elastic_fraction", "rest_fraction", "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
     "integrator", "flux_frame", "flux_samples_per_period", "contact_law", "friction", "rotation", "diameter_spread",
     "contact", "wall_time_s", "version",
 )
@@ -177,6 +177,7 @@ class Result:
             engine=config.engine, events=events,
             events_per_s=(events / runner.shake_seconds if event and runner.shake_seconds > 0 else None),
             tc_elastic_fraction=sim.tc_elastic_fraction if event else None,
+            rest_fraction=(sim.rests / events if event and events else None),
         )
         summary.update(
             alpha=config.alpha, omega=config.omega, period=runner.shaken.period, amplitude=config.amplitude,

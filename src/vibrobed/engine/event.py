@@ -39,8 +39,8 @@ from .._jit import njit
 
 # float parameter slots
 (P_R, P_D, P_L, P_G, P_A, P_OMEGA, P_TC, P_EPS, P_TAN, P_EPS_B, P_TAN_B, P_EPS_W, P_TAN_W,
- P_CW, P_CH, P_M, P_OVERLAP_TOL, P_SAMPLE_DT, P_HORIZON, P_FTOL, P_HMIN, P_CELL_MARGIN) = range(22)
-N_P = 22
+ P_CW, P_CH, P_M, P_OVERLAP_TOL, P_SAMPLE_DT, P_HORIZON, P_FTOL, P_HMIN, P_CELL_MARGIN, P_REST) = range(23)
+N_P = 23
 # int parameter slots
 IP_NX, IP_NZ, IP_MAX_EVENTS = range(3)
 N_IP = 3
@@ -56,14 +56,25 @@ ERROR_TEXT = {
     E_BELOW: "a grain's centre fell below d0/2 above the bottom",
 }
 # report slots
-R_STATUS, R_EVENTS, R_GRAIN, R_OTHER, R_PAIR, R_WALL, R_ELASTIC = range(7)
-N_REPORT = 7
+R_STATUS, R_EVENTS, R_GRAIN, R_OTHER, R_PAIR, R_WALL, R_ELASTIC, R_REST, R_WAKE, R_FIXED = range(10)
+N_REPORT = 10
+# column of the grain record that marks a resting grain (1.0: at rest on its support, fixed in the container frame)
+REST = 7
+N_ST = 8
+# a grain rests on another when their centres are closer than d (1 + this) and it is the upper one
+TOUCH = 1e-6
+# relative round-off of a pair's approach rate d·|v| (velocities of size |v| subtracted)
+ROUNDOFF = 1e-14
+# a flying grain found touching a resting one without approaching it leaves at this × |a| t_c (round-off guard)
+SEPARATE = 1e-9
 MAX_ROOT_ITER = 100_000
 
 
 @njit(cache=True, inline="always")
 def flight_z(st, i, t, s, c, P):
-    """(z, vz) of grain i at time t (s, c = sin ω t, cos ω t)."""
+    """(z, vz) of grain i at time t (s, c = sin ω t, cos ω t); a resting grain stays where it is."""
+    if st[i, REST] != 0.0:
+        return st[i, 1], 0.0
     tau = t - st[i, 4]
     a = P[P_A]
     w = P[P_OMEGA]
@@ -97,13 +108,24 @@ def move_to(st, i, t, P):
     st[i, 6] = c
 
 
+@njit(cache=True, inline="always")
+def _safe_step(f, fp, m):
+    """The largest h with f + fp h − m h²/2 ≥ 0 on [0, h] (f < 0 counts as 0; inf when it never falls)."""
+    fpos = f if f > 0.0 else 0.0
+    if fp >= 0.0:
+        return (fp + math.sqrt(fp * fp + 2.0 * m * fpos)) / m if m > 0.0 else math.inf
+    return 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
+
+
 @njit(cache=True)
 def first_root(st, i, t_start, level, sgn, t_max, P):
     """First time t in (t_start, t_max] at which sgn·(z_i(t) − level) reaches 0 from above.
 
-    f(t) = sgn·(z(t) − level) ≥ 0 at t_start (up to round-off). Since |f''| ≤ M = g + A0ω²,
-    f(a + h) ≥ f(a) + f'(a) h − M h²/2, which stays ≥ 0 for h ≤ h_safe = (f' + sqrt(f'² + 2 M f))/M:
-    stepping by h_safe can never jump over a root. Close to a root approached with f' < 0 the
+    f(t) = sgn·(z(t) − level) ≥ 0 at t_start (up to round-off). Since f'' = sgn·a(t) ≥ −m on the step,
+    f(a + h) ≥ f(a) + f'(a) h − m h²/2, which stays ≥ 0 for h ≤ h_safe = (f' + sqrt(f'² + 2 m f))/m:
+    stepping by h_safe can never jump over a root. m = M = g + A0ω² bounds it everywhere; over a trial step
+    4× the last one, m = max(0, A0ω³ h − sgn·a(a)) is smaller where the acceleration points away from the
+    level (a grain at rest on the bottom as the bed lifts off steps out geometrically, not at the floor). Close to a root approached with f' < 0 the
     steps converge quadratically (h_safe ≈ f/|f'|); the search stops at the first point with
     f ≤ FTOL [mm] and f' < 0 (approaching). At a tangency (f ≈ 0 and f' ≈ 0), h_safe → 0: there
     the step is at least HMIN [cs] and a sign change inside it is bisected; a graze that dips and
@@ -113,7 +135,8 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
     cap was reached.
     """
     w = P[P_OMEGA]
-    m = P[P_M]
+    mm = P[P_M]
+    jerk = P[P_A] * w * w * w  # |a'(t)| ≤ A0 ω³
     ftol = P[P_FTOL]
     hmin = P[P_HMIN]
     a = t_start
@@ -122,16 +145,22 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
     z, vz = flight_z(st, i, a, s, c, P)
     f = sgn * (z - level)
     fp = sgn * vz
+    # an approach slower than the round-off of vz is none (a grain left at rest on the level as the bed lifts off)
+    vtol = ROUNDOFF * (abs(st[i, 3]) + P[P_G] + P[P_A] * w)
+    h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
-        if f <= ftol and fp < 0.0:
+        if f <= ftol and fp < -vtol:
             return a, 0
-        fpos = f if f > 0.0 else 0.0
-        if fp >= 0.0:
-            h = (fp + math.sqrt(fp * fp + 2.0 * m * fpos)) / m
-        else:
-            h = 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
+        h = _safe_step(f, fp, mm)
+        # f'' = sgn a(t) ≥ sgn a(a) − A0 ω³ h over a trial step h (4× the last), and ≥ −M always
+        h_try = 4.0 * h_last
+        if h_try > h:
+            m = max(jerk * h_try - sgn * (-P[P_G] + P[P_A] * w * w * s), 0.0)
+            if m < mm:
+                h = max(h, min(_safe_step(f, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
         if h < hmin:
             h = hmin
+        h_last = h
         b = a + h
         if b >= t_max:
             # the bound covers [a, t_max] when h came from it; with the floor, test the end
@@ -142,8 +171,10 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
         c = math.cos(w * b)
         zb, vzb = flight_z(st, i, b, s, c, P)
         fb = sgn * (zb - level)
-        if fb < 0.0:
-            # a sign change inside a floor step: bisect for the crossing
+        if fb < -ftol and f > 0.0:
+            # a sign change inside a floor step, deeper than the tolerance: bisect for the crossing (from a
+            # contact within round-off, f ≤ 0, that does not approach, or to a dip within the tolerance, which
+            # the flight's round-off can fake, the search goes on: an approach is caught by the test above)
             lo, hi = a, b
             for _k in range(200):
                 mid = 0.5 * (lo + hi)
@@ -160,6 +191,81 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
         a = b
         f = fb
         fp = sgn * vzb
+    return a, 1
+
+
+@njit(cache=True, inline="always")
+def _gap(st, i, t, xj, zj, P):
+    """(G, G', Δz, vz): the gap |r_i(t) − r_j| − d to a resting grain at (xj, zj), its rate, and the height
+    difference and vertical speed of i."""
+    w = P[P_OMEGA]
+    z, vz = flight_z(st, i, t, math.sin(w * t), math.cos(w * t), P)
+    dx = st[i, 0] + st[i, 2] * (t - st[i, 4]) - xj
+    dz = z - zj
+    r = math.sqrt(dx * dx + dz * dz)
+    return r - P[P_D], (dx * st[i, 2] + dz * vz) / r, dz, vz
+
+
+@njit(cache=True)
+def pair_root(st, i, xj, zj, t_start, t_max, P):
+    """First time in (t_start, t_max] at which flying grain i reaches the resting grain at (xj, zj) while approaching.
+
+    A resting grain does not accelerate in the container frame, so the pair's relative motion is not a straight
+    line. The gap G(t) = |r_i(t) − r_j| − d has G'' = (|v|² − (v·n)²)/|Δr| + a(t) n_z ≥ −M |Δz|/d while G ≥ 0
+    (no contact yet; n_z = Δz/|Δr|, |a| ≤ M), and over a step h, |Δz| ≤ |Δz(a)| + |vz| h + M h²/2. So G(a + h) ≥
+    G + G' h − m h²/2 with m = M min(1, that bound / d), and no root is jumped: the step is the safe one for m,
+    and m is taken over a trial step 4× the last one (a grain sliding along the side of a resting one, where
+    Δz ≈ 0, steps out geometrically instead of at the floor). Accepted within FTOL; at the floor HMIN a sign
+    change is bisected. Returns (t, status): t = inf when no contact before t_max, −1 for an overlap of an
+    approaching pair beyond the tolerance; status 1 when the iteration cap was reached.
+    """
+    mm = P[P_M]
+    d = P[P_D]
+    ftol = P[P_FTOL]
+    hmin = P[P_HMIN]
+    a = t_start
+    f, fp, dz, vz = _gap(st, i, a, xj, zj, P)
+    if f < -P[P_OVERLAP_TOL] and fp < 0.0:
+        return -1.0, 0
+    vtol = ROUNDOFF * (abs(st[i, 2]) + abs(st[i, 3]) + P[P_G] + P[P_A] * P[P_OMEGA])
+    h_last = 0.0
+    for _ in range(MAX_ROOT_ITER):
+        if f <= ftol and fp < -vtol:
+            return a, 0
+        h = _safe_step(f, fp, mm)
+        h_try = 4.0 * h_last
+        if h_try > h:
+            m = mm * (abs(dz) + abs(vz) * h_try + 0.5 * mm * h_try * h_try) / d
+            if m < mm:
+                h = max(h, min(_safe_step(f, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
+        if h < hmin:
+            h = hmin
+        h_last = h
+        b = a + h
+        if b >= t_max:
+            if h > hmin:
+                return math.inf, 0
+            b = t_max
+        fb, fpb, dzb, vzb = _gap(st, i, b, xj, zj, P)
+        if fb < -ftol and f > 0.0:
+            # a sign change inside a floor step, deeper than the tolerance: bisect (see first_root)
+            lo, hi = a, b
+            for _k in range(200):
+                mid = 0.5 * (lo + hi)
+                if mid <= lo or mid >= hi:
+                    break
+                if _gap(st, i, mid, xj, zj, P)[0] > 0.0:
+                    lo = mid
+                else:
+                    hi = mid
+            return lo, 0
+        if b >= t_max:
+            return math.inf, 0
+        a = b
+        f = fb
+        fp = fpb
+        dz = dzb
+        vz = vzb
     return a, 1
 
 
@@ -242,13 +348,18 @@ def pair_time(xi, zi, vxi, vzi, xj, zj, vxj, vzj, d2, tol):
     dvx = vxj - vxi
     dvz = vzj - vzi
     b = dx * dvx + dz * dvz
-    if b >= 0.0:
-        return math.inf
     cc = dx * dx + dz * dz - d2
     if cc <= 0.0:
+        # in contact (within round-off): an approach only beyond the round-off of b, or the same pair would
+        # be found touching again and again at one instant (two grains that rest on each other and fly off
+        # together at the lift-off, then are nudged)
+        if b >= -ROUNDOFF * math.sqrt(d2) * (abs(vxi) + abs(vzi) + abs(vxj) + abs(vzj)):
+            return math.inf
         if cc < -tol:
             return -1.0
         return 0.0
+    if b >= 0.0:
+        return math.inf
     vv = dvx * dvx + dvz * dvz
     disc = b * b - vv * cc
     if disc <= 0.0:
@@ -257,8 +368,56 @@ def pair_time(xi, zi, vxi, vzi, xj, zj, vxj, vzj, d2, tol):
 
 
 @njit(cache=True)
+def predict_rest(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP):
+    """A resting grain's next event: its first contact with a flying neighbour k, searched up to k's own next
+    event (k predicts again then, this grain included, and stays in its cell row until then)."""
+    nx = IP[IP_NX]
+    nz = IP[IP_NZ]
+    xi = st[i, 0]
+    zi = st[i, 1]
+    horizon = P[P_HORIZON]
+    best = math.inf
+    kind = EV_NONE
+    part = -1
+    pc = 0
+    for ddz in range(-1, 2):
+        jz = cz[i] + ddz
+        if jz < 0 or jz >= nz:
+            continue
+        for ddx in range(-1, 2):
+            jx = cx[i] + ddx
+            if jx < 0 or jx >= nx:
+                continue
+            k = head[jz * nx + jx]
+            while k >= 0:
+                if k != i and st[k, REST] == 0.0:
+                    t_lim = min(evt[k], t + horizon, t + best)
+                    if t_lim > t:
+                        tr, stat = pair_root(st, k, xi, zi, t, t_lim, P)
+                        if stat:
+                            return E_ROOT
+                        if tr < 0.0:
+                            epart[i] = k
+                            return E_OVERLAP
+                        if tr < t_lim:
+                            best, kind, part, pc = tr - t, EV_PAIR, k, count[k]
+                k = nxt[k]
+    evt[i] = t + best
+    ekind[i] = kind
+    epart[i] = part
+    ecount[i] = pc
+    return E_NONE
+
+
+@njit(cache=True)
 def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP):
-    """Find grain i's next event after t (state of every grain valid at t). Returns an error code."""
+    """Find grain i's next event after t (state of every grain valid at t). Returns an error code.
+
+    A flying grain's pairs with flying grains are roots of a quadratic; with resting grains, :func:`pair_root`,
+    searched last, up to the earliest event already found (so the grain stays in its cell row). A resting grain
+    has no event of its own but its contacts with the flying neighbours (:func:`predict_rest`)."""
+    if st[i, REST] != 0.0:
+        return predict_rest(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
     nx = IP[IP_NX]
     nz = IP[IP_NZ]
     cw = P[P_CW]
@@ -299,6 +458,7 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP
     w = P[P_OMEGA]
     s = math.sin(w * t)
     c = math.cos(w * t)
+    n_rest = 0
     for ddz in range(-1, 2):
         jz = iz + ddz
         if jz < 0 or jz >= nz:
@@ -309,7 +469,9 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP
                 continue
             j = head[jz * nx + jx]
             while j >= 0:
-                if j != i:
+                if j != i and st[j, REST] != 0.0:
+                    n_rest += 1
+                elif j != i:
                     zj, vzj = flight_z(st, j, t, s, c, P)
                     xj = st[j, 0] + st[j, 2] * (t - st[j, 4])
                     dt = pair_time(xi, zi, vxi, vzi, xj, zj, st[j, 2], vzj, d2, tol2)
@@ -343,6 +505,29 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP
         if tb < t_lim:
             best, kind, part = tb - t, EV_CELL_Z, 1
             t_lim = tb
+    # resting neighbours: the grain accelerates towards them, so a root search, up to the earliest event so far
+    if n_rest > 0:
+        for ddz in range(-1, 2):
+            jz = iz + ddz
+            if jz < 0 or jz >= nz:
+                continue
+            for ddx in range(-1, 2):
+                jx = ix + ddx
+                if jx < 0 or jx >= nx:
+                    continue
+                j = head[jz * nx + jx]
+                while j >= 0:
+                    if j != i and st[j, REST] != 0.0:
+                        tr, stat = pair_root(st, i, st[j, 0], st[j, 1], t, t_lim, P)
+                        if stat:
+                            return E_ROOT
+                        if tr < 0.0:
+                            epart[i] = j
+                            return E_OVERLAP
+                        if tr < t_lim:
+                            best, kind, part, pc = tr - t, EV_PAIR, j, count[j]
+                            t_lim = tr
+                    j = nxt[j]
     if best > horizon:
         best, kind, part = horizon, EV_RECHECK, -1
     if not best >= 0.0:
@@ -405,12 +590,144 @@ def _fail(report, rtime, code, events, i, j, t):
 
 
 @njit(cache=True)
+def accel(t, P):
+    """The common acceleration of flying grains in the container frame, a(t) = −g + A0 ω² sin ω t."""
+    w = P[P_OMEGA]
+    return -P[P_G] + P[P_A] * w * w * math.sin(w * t)
+
+
+@njit(cache=True)
+def lift_off(k, P):
+    """The k-th time at which a(t) turns positive (a resting bed leaves the bottom); inf when A0 ω² ≤ g."""
+    w = P[P_OMEGA]
+    aw = P[P_A] * w * w
+    if not aw > P[P_G]:
+        return math.inf
+    return (math.asin(P[P_G] / aw) + 2.0 * math.pi * k) / w
+
+
+@njit(cache=True)
+def first_lift_off(t, P):
+    """(k, time) of the first lift-off after t."""
+    w = P[P_OMEGA]
+    aw = P[P_A] * w * w
+    if not aw > P[P_G]:
+        return 0, math.inf
+    k = int(math.floor((w * t - math.asin(P[P_G] / aw)) / (2.0 * math.pi)))
+    while lift_off(k, P) <= t:
+        k += 1
+    return k, lift_off(k, P)
+
+
+@njit(cache=True)
+def set_rest(st, i):
+    """Grain i comes to rest where it is (fixed in the container frame)."""
+    st[i, 2] = 0.0
+    st[i, 3] = 0.0
+    st[i, REST] = 1.0
+
+
+@njit(cache=True)
+def wake_from(q0, t, st, count, cx, cz, head, nxt, woken, P, IP):
+    """Grain q0 (resting) starts flying at rest, and so does every resting grain that rests on it, on them, …
+    (centres closer than d (1 + TOUCH), the upper one resting on the lower). Returns how many woke (in
+    ``woken``)."""
+    nx = IP[IP_NX]
+    nz = IP[IP_NZ]
+    lim = (P[P_D] * (1.0 + TOUCH)) ** 2
+    move_to(st, q0, t, P)
+    st[q0, REST] = 0.0
+    count[q0] += 1
+    woken[0] = q0
+    nw = 1
+    m = 0
+    while m < nw:
+        q = woken[m]
+        m += 1
+        for ddz in range(0, 2):
+            jz = cz[q] + ddz
+            if jz >= nz:
+                continue
+            for ddx in range(-1, 2):
+                jx = cx[q] + ddx
+                if jx < 0 or jx >= nx:
+                    continue
+                k = head[jz * nx + jx]
+                while k >= 0:
+                    if st[k, REST] != 0.0 and st[k, 1] > st[q, 1]:
+                        dx = st[k, 0] - st[q, 0]
+                        dz = st[k, 1] - st[q, 1]
+                        if dx * dx + dz * dz < lim:
+                            move_to(st, k, t, P)  # its record at t, still at rest
+                            st[k, REST] = 0.0
+                            count[k] += 1
+                            woken[nw] = k
+                            nw += 1
+                    k = nxt[k]
+    return nw
+
+
+@njit(cache=True)
+def supported(f, s, gap, st, cx, cz, head, nxt, P, IP):
+    """Whether flying grain f is held from below: within ``gap`` [mm] of the bottom, or of a resting grain other
+    than s below it."""
+    if st[f, 1] - P[P_R] <= gap:
+        return True
+    nx = IP[IP_NX]
+    lim = (P[P_D] + gap) ** 2
+    for ddz in range(-1, 1):
+        jz = cz[f] + ddz
+        if jz < 0:
+            continue
+        for ddx in range(-1, 2):
+            jx = cx[f] + ddx
+            if jx < 0 or jx >= nx:
+                continue
+            k = head[jz * nx + jx]
+            while k >= 0:
+                if k != s and k != f and st[k, REST] != 0.0 and st[k, 1] < st[f, 1]:
+                    dx = st[k, 0] - st[f, 0]
+                    dz = st[k, 1] - st[f, 1]
+                    if dx * dx + dz * dz < lim:
+                        return True
+                k = nxt[k]
+    return False
+
+
+@njit(cache=True)
+def build_queue(t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP):
+    """Predict every grain's next event at t (flying grains first: a resting grain's search stops at its
+    flying neighbours' events) and order the heap. Returns (error code, grain)."""
+    n = st.shape[0]
+    for sweep in range(2):
+        for i in range(n):
+            if (st[i, REST] != 0.0) == (sweep == 1):
+                code = predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                if code:
+                    return code, i
+    for k in range(n):
+        heap[k] = k
+        hpos[k] = k
+    for k in range(n):  # insert one by one
+        heap_fix(heap, hpos, evt, k, k + 1)
+    return E_NONE, -1
+
+
+@njit(cache=True)
 def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, report, rtime):
     """Process every event up to t_end, sample the averages at k·SAMPLE_DT on the way, and fly
     every grain to t_end. ``sample_k[0]``: index of the next sample time (updated).
 
     The queue and the cell lists are built here from the state (every grain's record at t_now
     and its cell cx, cz), so the call depends on the state alone.
+
+    Resting contacts (P_REST ≠ 0): a grain whose rebound from the bottom, or from a resting grain below it,
+    would bring it back within the TC duration (2 u'/|a_n| < t_c, u' the rebound speed, a_n the component of
+    a(t) < 0 along the contact normal) comes to rest there instead: fixed in the container frame, in lasting
+    contact (the t_c → 0 limit of a soft contact that never opens; its viscous friction, ∝ 1/t_c, stops the
+    sliding too). A flying grain that hits a resting one without coming to rest wakes it, and every resting
+    grain that rests on it, before the collision. Every resting grain starts flying, at rest, at the lift-off
+    time, where a(t) turns positive (the whole resting bed leaves the bottom together).
     """
     n = st.shape[0]
     nx = IP[IP_NX]
@@ -425,28 +742,55 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
     ekind = np.full(n, EV_NONE, np.int64)
     epart = np.full(n, -1, np.int64)
     ecount = np.zeros(n, np.int64)
-    for i in range(n):
-        code = predict(i, t_now, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
-        if code:
-            _fail(report, rtime, code, 0, i, epart[i], t_now)
-            return
     heap = np.arange(n)
     hpos = np.arange(n)
-    for k in range(n):  # insert one by one
-        heap_fix(heap, hpos, evt, k, k + 1)
+    woken = np.zeros(n, np.int64)
+    code, g = build_queue(t_now, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP)
+    if code:
+        _fail(report, rtime, code, 0, g, epart[g], t_now)
+        return
     tc = P[P_TC]
     sdt = P[P_SAMPLE_DT]
     r = P[P_R]
     max_events = IP[IP_MAX_EVENTS]
+    rest_on = P[P_REST] != 0.0
+    n_rest = 0
+    for i in range(n):
+        if st[i, REST] != 0.0:
+            n_rest += 1
+    kw, t_wake = first_lift_off(t_now, P)
     pops = 0
     while True:
         i = heap[0]
         te = evt[i]
+        if n_rest > 0 and t_wake <= t_end and t_wake <= te:
+            # lift-off: every resting grain starts flying, at rest
+            while sdt > 0.0 and sample_k[0] * sdt <= t_wake:
+                sample(st, sample_k[0] * sdt, P, obs)
+                sample_k[0] += 1
+            t_now = t_wake
+            for q in range(n):
+                if st[q, REST] != 0.0:
+                    move_to(st, q, t_wake, P)
+                    st[q, REST] = 0.0
+                    count[q] += 1
+            n_rest = 0
+            report[R_WAKE] += 1
+            code, g = build_queue(t_wake, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP)
+            if code:
+                _fail(report, rtime, code, pops, g, epart[g], t_wake)
+                return
+            kw += 1
+            t_wake = lift_off(kw, P)
+            continue
         if not te <= t_end:
             break
         if te < t_now - 1e-12 * (1.0 + abs(t_now)) or not math.isfinite(te):
             _fail(report, rtime, E_TIME, pops, i, epart[i], te)
             return
+        while t_wake <= te:  # no grain rests: the next lift-off that matters is after now
+            kw += 1
+            t_wake = lift_off(kw, P)
         while sdt > 0.0 and sample_k[0] * sdt <= te:
             sample(st, sample_k[0] * sdt, P, obs)
             sample_k[0] += 1
@@ -479,10 +823,72 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
             if elastic:
                 eps = 1.0
                 ft = 1.0
-                report[R_ELASTIC] += 1
             else:
                 eps = P[P_EPS]
                 ft = P[P_TAN]
+            nw = 0
+            if st[i, REST] != 0.0 or st[j, REST] != 0.0:
+                # a flying grain f against a resting grain s: comes to rest on it, or wakes it
+                s_ = i if st[i, REST] != 0.0 else j
+                f_ = j if s_ == i else i
+                up = nzv if s_ == i else -nzv  # vertical component of the normal from s to f
+                u_reb = eps * (-vn if vn < 0.0 else 0.0)
+                acc = accel(te, P)
+                slow = acc < 0.0 and 2.0 * u_reb < -acc * tc * P[P_REST]
+                held = acc < 0.0 and (up > 0.0 or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
+                if slow and not held:
+                    # a slow, unsupported grain against the side or the underside of the resting bed: it
+                    # bounces off it as off a fixed obstacle (the bed is held by its load)
+                    ux = nxv if s_ == i else -nxv  # the normal from s to f
+                    uz = nzv if s_ == i else -nzv
+                    vfn = st[f_, 2] * ux + st[f_, 3] * uz
+                    tfx = st[f_, 2] - vfn * ux
+                    tfz = st[f_, 3] - vfn * uz
+                    vfn2 = -eps * vfn if vfn < 0.0 else vfn
+                    if vfn < 0.0:
+                        tfx *= ft
+                        tfz *= ft
+                    # an approach within round-off (the same contact would be found again at once): leave along
+                    # the normal at least at a speed far below the TC scale
+                    vfn2 = max(vfn2, SEPARATE * (-acc) * tc)
+                    st[f_, 2] = vfn2 * ux + tfx
+                    st[f_, 3] = vfn2 * uz + tfz
+                    tlast[i] = te
+                    tlast[j] = te
+                    count[f_] += 1
+                    report[R_PAIR] += 1
+                    report[R_FIXED] += 1
+                    if elastic:
+                        report[R_ELASTIC] += 1
+                    for g in (f_, s_):
+                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                        if code:
+                            _fail(report, rtime, code, pops, g, epart[g], te)
+                            return
+                        heap_fix(heap, hpos, evt, g, n)
+                    continue
+                if held and (slow or elastic):
+                    set_rest(st, f_)
+                    n_rest += 1
+                    report[R_REST] += 1
+                    tlast[i] = te
+                    tlast[j] = te
+                    count[f_] += 1
+                    report[R_PAIR] += 1
+                    if elastic:
+                        report[R_ELASTIC] += 1
+                    for g in (f_, s_):
+                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                        if code:
+                            _fail(report, rtime, code, pops, g, epart[g], te)
+                            return
+                        heap_fix(heap, hpos, evt, g, n)
+                    continue
+                nw = wake_from(s_, te, st, count, cx, cz, head, nxt, woken, P, IP)
+                n_rest -= nw
+                count[s_] -= 1  # counted once below with the collision
+            if elastic:
+                report[R_ELASTIC] += 1
             if vn < 0.0:
                 tx = dvx - vn * nxv
                 tz = dvz - vn * nzv
@@ -504,6 +910,13 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     _fail(report, rtime, code, pops, g, epart[g], te)
                     return
                 heap_fix(heap, hpos, evt, g, n)
+            for m in range(1, nw):  # the grains that rested on the woken one (every flying grain predicted first)
+                g = woken[m]
+                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                if code:
+                    _fail(report, rtime, code, pops, g, epart[g], te)
+                    return
+                heap_fix(heap, hpos, evt, g, n)
         elif kind == EV_BOTTOM or kind == EV_LEFT or kind == EV_RIGHT:
             move_to(st, i, te, P)
             elastic = te - tlast[i] < tc
@@ -517,6 +930,12 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     st[i, 3] = -st[i, 3] if elastic else -P[P_EPS_B] * st[i, 3]
                     if not elastic:
                         st[i, 2] *= P[P_TAN_B]
+                if rest_on:
+                    acc = accel(te, P)
+                    if acc < 0.0 and (elastic or 2.0 * st[i, 3] < -acc * tc * P[P_REST]):
+                        set_rest(st, i)
+                        n_rest += 1
+                        report[R_REST] += 1
             else:
                 if (kind == EV_LEFT and st[i, 2] < 0.0) or (kind == EV_RIGHT and st[i, 2] > 0.0):
                     st[i, 2] = -st[i, 2] if elastic else -P[P_EPS_W] * st[i, 2]

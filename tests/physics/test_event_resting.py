@@ -1,0 +1,166 @@
+"""Resting contacts of the event-driven engine: a grain comes to rest on the bottom or on a resting grain
+when its contact is a lasting one, and the resting bed lifts off where a(t) turns positive."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vibrobed.config import RunConfig
+from vibrobed.container import Container
+from vibrobed.engine import event as ev
+from vibrobed.event_engine import EventSimulation, collision_rules
+from vibrobed.params import ContactParameters
+from vibrobed.protocol import Runner
+
+TC = 0.01
+PAPER = ContactParameters.from_restitution(0.9, TC, 20.0)
+R = 1.0
+
+
+def _still(pos, vel, **kw):
+    return EventSimulation(pos, vel, rules=collision_rules(PAPER), container=Container(26.0), dt=0.05, gravity=1.0,
+                           **kw)
+
+
+def test_a_dropped_grain_bounces_the_predicted_number_of_times_then_rests():
+    """Dropped from h0 at rest: impact speed u0 = sqrt(2 g h0), rebounds ε_b^k u0. It comes to rest at the first
+    bounce whose rebound would return within t_c (2 ε_b^k u0/g < t_c); until then every return takes ≥ t_c, so
+    the TC model never fires. Bounce count, time of rest and rest height follow in closed form (round-off of the
+    event times: 1e-12 cs per bounce)."""
+    h0 = 3.0
+    sim = _still([[13.0, R + h0]], [[0.0, 0.0]])
+    eb = sim.rules.bottom_normal
+    u0 = math.sqrt(2.0 * h0)
+    k_rest = math.ceil(math.log(TC / (2.0 * u0)) / math.log(eb))
+    assert 2.0 * eb ** k_rest * u0 < TC <= 2.0 * eb ** (k_rest - 1) * u0
+    t_rest = u0 + sum(2.0 * eb**k * u0 for k in range(1, k_rest))
+    sim.advance(int(math.ceil((t_rest + 5.0) / sim.dt)))
+    assert sim.totals[2] == k_rest and sim.rests == 1 and sim.resting_now == 1
+    assert sim.tlast[0] == pytest.approx(t_rest, abs=1e-12 * k_rest)
+    assert sim.positions[0, 1] == pytest.approx(R, abs=1e-12) and np.all(sim.velocities == 0.0)
+    assert sim.totals[3] == 0  # no TC-elastic collision on the way
+
+
+def test_the_tc_model_alone_keeps_bouncing():
+    """resting=False: the same drop never rests; below the TC scale the bounces turn elastic and go on."""
+    sim = _still([[13.0, R + 3.0]], [[0.0, 0.0]], resting=False)
+    sim.advance(1600)  # 80 cs: the bounces of the resting run are over after 68 cs
+    assert sim.rests == 0 and sim.resting_now == 0 and sim.totals[3] > 0
+
+
+@pytest.mark.parametrize("alpha", [1.5, 2.0, 3.0])
+def test_a_resting_grain_lifts_off_where_the_acceleration_turns_positive(alpha):
+    """A grain resting on the shaken bottom stays there while a(t) = −g + A0 ω² sin ωt < 0 and leaves at rest
+    at t_w = asin(g/(A0 ω²))/ω, then flies exactly (closed form of the flight from (d/2, 0) at t_w; round-off
+    1e-12 mm)."""
+    c = Container.from_alpha(26.0, 1.1, alpha, 1.0)
+    sim = EventSimulation([[13.0, R]], [[0.0, 0.0]], rules=collision_rules(PAPER), container=c, dt=c.period / 400,
+                          gravity=1.0)
+    sim.st[0, ev.REST] = 1.0
+    w = c.omega
+    t_w = math.asin(1.0 / alpha) / w
+    k_w = int(t_w / sim.dt)
+    sim.advance(k_w)  # just before the lift-off: still at rest
+    assert sim.resting_now == 1 and sim.positions[0, 1] == R
+    for k in (k_w + 2, k_w + 20, k_w + 60):
+        sim.advance(k - sim.step)
+        t = sim.time
+        tau = t - t_w
+        z = R - 0.5 * tau**2 - c.amplitude * (math.sin(w * t) - math.sin(w * t_w) - w * tau * math.cos(w * t_w))
+        assert sim.resting_now == 0 and sim.totals[2] == 0
+        assert sim.positions[0, 1] == pytest.approx(z, abs=1e-12)
+
+
+def _brute_pair_root(st, xj, zj, t0, t_max, P, n=400_001):
+    ts = np.linspace(t0, t_max, n)
+    w = P[ev.P_OMEGA]
+    tau = ts - st[0, 4]
+    z = st[0, 1] + st[0, 3] * tau - 0.5 * P[ev.P_G] * tau**2 - P[ev.P_A] * (np.sin(w * ts) - st[0, 5] - w * tau * st[0, 6])
+    x = st[0, 0] + st[0, 2] * tau
+    gap = np.hypot(x - xj, z - zj) - P[ev.P_D]
+    below = np.nonzero(gap < 0.0)[0]
+    return (ts[below[0]] if below.size else math.inf), ts[1] - ts[0]
+
+
+def _pair_cases():
+    rng = np.random.default_rng(11)
+    cases = []
+    for alpha in (2.0, 3.0, 20.0):
+        for _ in range(10):  # a grain flying near a resting one, from all sides
+            ang = rng.uniform(0.0, 2.0 * math.pi)
+            dist = 2.0 + rng.uniform(0.0, 1.5)
+            cases.append((alpha, dist * math.cos(ang), dist * math.sin(ang), rng.uniform(-1, 1), rng.uniform(-1, 1),
+                          rng.uniform(0, 5)))
+        cases.append((alpha, 2.0 + 1e-12, 0.0, 0.0, 0.3, 0.0))  # sliding up along its side
+        cases.append((alpha, 2.0 + 1e-12, 0.0, 0.0, -0.3, 1.0))  # sliding down along its side
+        cases.append((alpha, 0.3, 2.0 + 1e-9, 0.0, 0.0, 2.0))  # at rest on top of it, a hair above
+    return cases
+
+
+@pytest.mark.parametrize("alpha, dx, dz, vx, vz, t0", _pair_cases())
+def test_pair_root_with_a_resting_grain_never_misses_a_contact(alpha, dx, dz, vx, vz, t0):
+    """A flying grain accelerates towards a resting one, so their contact time is a root search: against a
+    4·10⁵-point scan of the gap over one period it lies within one grid step of the scan's first point in
+    contact (or both find none), for grains on every side, sliding along the side, resting on top."""
+    c = Container.from_alpha(40.0, 1.1, alpha, 1.0)
+    xj, zj = 20.0, 10.0
+    sim = EventSimulation([[xj + dx, zj + dz]], [[vx, vz]], rules=collision_rules(PAPER), container=c, dt=0.1,
+                          gravity=1.0)
+    sim.st[0, 4], sim.st[0, 5], sim.st[0, 6] = t0, math.sin(c.omega * t0), math.cos(c.omega * t0)
+    t_max = t0 + c.period
+    root, stat = ev.pair_root(sim.st, 0, xj, zj, t0, t_max, sim.P)
+    ref, h = _brute_pair_root(sim.st, xj, zj, t0, t_max, sim.P)
+    assert stat == 0
+    if math.isinf(ref):
+        assert math.isinf(root)
+    else:
+        assert ref - h - 1e-9 <= root <= ref + 1e-12
+
+
+def test_a_stack_comes_to_rest_touching_and_a_hard_impact_wakes_it():
+    """Three grains dropped in a column come to rest on each other: exactly touching (1e-9 d0), no overlap. A
+    grain falling on the resting column from 10 d0 wakes it; the column comes to rest again, in a few hundred
+    events, not a storm."""
+    d = 2.0
+    sim = _still([[13.0, R + 0.5], [13.0, R + d + 1.0], [13.0, R + 2 * d + 1.5]], [[0.0, 0.0]] * 3)
+    sim.advance(2000)  # 100 cs
+    assert sim.resting_now == 3
+    z = np.sort(sim.positions[:, 1])
+    assert z[0] == pytest.approx(R, abs=1e-12)
+    assert np.diff(z) == pytest.approx([d, d], abs=1e-9 * d)
+    # a fourth grain from 10 d0 above the top one
+    pos = np.vstack([sim.positions, [[13.0, z[-1] + 10 * d]]])
+    sim2 = _still(pos, np.zeros((4, 2)))
+    sim2.st[:3, ev.REST] = 1.0
+    sim2.advance(2000)
+    assert sim2.resting_now == 4 and sim2.totals[0] < 1000
+    p = sim2.positions
+    dist = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1)) + 10 * np.eye(4)
+    assert dist.min() > d * (1 - 1e-9)
+
+
+def test_a_shaken_run_rests_and_resumes_bit_identically(tmp_path):
+    """Through the protocol (N = 30, t_c = 0.001 cs, α = 2): grains come to rest every period, the summary says
+    how many, and a checkpoint taken while grains rest resumes to the same final state."""
+    c = RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
+                  compaction_taps=2)
+    whole = Runner(c)
+    whole.prepare(tmp_path / "prep")
+    while not whole.done():
+        whole.advance_period()
+    assert whole.sim.rests > 30 and whole.sim.totals[5] >= 3  # comings to rest, lift-offs
+    first = Runner(c)
+    first.prepare(tmp_path / "prep")
+    first.advance_period()
+    first.advance_period()
+    first.checkpoint(tmp_path / "ck.npz")
+    second = Runner(c)
+    second.restore(tmp_path / "ck.npz")
+    while not second.done():
+        second.advance_period()
+    assert np.array_equal(whole.sim.st, second.sim.st)
+    s = whole.result().summary
+    assert s["rest_fraction"] == pytest.approx(whole.sim.rests / whole.sim.collisions)
