@@ -32,7 +32,8 @@ SUMMARY_KEYS = (
     "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
     "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
     "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
-    "steps_per_s", "engine", "events", "events_per_s", "tc_elastic_fraction", "rest_fraction", "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
+    "steps_per_s", "engine", "events", "events_per_s", "tc_elastic_fraction", "rest_fraction",
+    "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
     "integrator", "flux_frame", "flux_samples_per_period", "contact_law", "friction", "rotation", "diameter_spread",
     "contact", "wall_time_s", "version",
 )

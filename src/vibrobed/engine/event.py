@@ -834,7 +834,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                 up = nzv if s_ == i else -nzv  # vertical component of the normal from s to f
                 u_reb = eps * (-vn if vn < 0.0 else 0.0)
                 acc = accel(te, P)
-                slow = acc < 0.0 and 2.0 * u_reb < -acc * tc * P[P_REST]
+                slow = acc < 0.0 and 2.0 * u_reb < -acc * tc
                 held = acc < 0.0 and (up > 0.0 or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
                 if slow and not held:
                     # a slow, unsupported grain against the side or the underside of the resting bed: it
@@ -932,7 +932,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                         st[i, 2] *= P[P_TAN_B]
                 if rest_on:
                     acc = accel(te, P)
-                    if acc < 0.0 and (elastic or 2.0 * st[i, 3] < -acc * tc * P[P_REST]):
+                    if acc < 0.0 and (elastic or 2.0 * st[i, 3] < -acc * tc):
                         set_rest(st, i)
                         n_rest += 1
                         report[R_REST] += 1
