@@ -1,6 +1,7 @@
 """Soft against event-driven (issue 10): agreement of J, h_cm, v0, σ as t_c falls, and the cost per period.
 
     python benchmarks/bench_event.py agree [--periods 20 --transient 5 --seeds 3 --jobs 2 --prep DIR]
+        [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1]
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
 
 ``agree``: the paper's bed (N = 100, ε = 0.9, wall factor 20) at t_c = 0.0316, 0.01, 0.00316, 0.001 cs and
@@ -30,8 +31,9 @@ def one(args):
     from vibrobed.config import RunConfig
     from vibrobed.protocol import run
 
-    engine, tc, alpha, seed, periods, transient, prep = args
-    c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient)
+    engine, tc, alpha, seed, periods, transient, prep, *extra = args
+    c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
+                  **(extra[0] if extra else {}))
     r = run(c, prepared_dir=prep)
     s = r.summary
     shake = s["steps"] / s["steps_per_s"]
@@ -40,15 +42,17 @@ def one(args):
 
 
 def agree(a) -> None:
-    tcs = (0.0316, 0.01, 0.00316, 0.001)
-    alphas = (2.0, 3.0)
+    tcs = tuple(float(x) for x in a.tcs.split(","))
+    alphas = tuple(float(x) for x in a.alphas.split(","))
+    extra = {"wall_factor": a.wall_factor, "tangential_ratio": a.tangential_ratio}
     with _prep_dir(a) as prep:
-        jobs = [(e, tc, al, sd, a.periods, a.transient, prep) for tc in tcs for al in alphas for sd in range(a.seeds)
-                for e in ("soft", "event")]
+        jobs = [(e, tc, al, sd, a.periods, a.transient, prep, extra) for tc in tcs for al in alphas
+                for sd in range(a.seeds) for e in ("soft", "event")]
         jobs.sort(key=lambda j: (j[1], j[0]))  # the costly soft runs at small t_c last, preparations shared
         with ProcessPoolExecutor(a.jobs) as pool:
             res = list(pool.map(one, jobs))
-    print(f"soft vs event, N = 100, eps = 0.9, wall factor 20, {a.transient} + {a.periods} periods, "
+    print(f"soft vs event, N = 100, eps = 0.9, wall factor {a.wall_factor:g}, D_t/D_n {a.tangential_ratio:g}, "
+          f"{a.transient} + {a.periods} periods, "
           f"{a.seeds} seeds; mean ± s.e. over seeds; z = (event - soft)/sqrt(se_e^2 + se_s^2)")
     print(f"{'t_c':>8} {'alpha':>5} {'obs':>6} {'soft':>17} {'event':>17} {'z':>6}   TC elastic share, rest share, collisions/period")
     for tc in tcs:
@@ -109,6 +113,10 @@ def main() -> None:
     p.add_argument("--transient", type=int, default=None)
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--tcs", default="0.0316,0.01,0.00316,0.001", help="agree: contact times [cs]")
+    p.add_argument("--alphas", default="2,3", help="agree: accelerations")
+    p.add_argument("--wall-factor", type=float, default=20.0, help="agree: the side walls' dissipation factor")
+    p.add_argument("--tangential-ratio", type=float, default=1.0, help="agree: D_t/D_n (0: no tangential friction)")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     a = p.parse_args()
     if a.what == "agree":

@@ -634,7 +634,8 @@ def wake_from(q0, t, st, count, cx, cz, head, nxt, woken, P, IP):
     ``woken``)."""
     nx = IP[IP_NX]
     nz = IP[IP_NZ]
-    lim = (P[P_D] * (1.0 + TOUCH)) ** 2
+    # the farthest a grain can rest from its support: TOUCH, or the gap |a| t_c² within which it counts as held
+    lim = (P[P_D] * (1.0 + TOUCH) + P[P_M] * P[P_TC] * P[P_TC]) ** 2
     move_to(st, q0, t, P)
     st[q0, REST] = 0.0
     count[q0] += 1
@@ -721,12 +722,14 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
     The queue and the cell lists are built here from the state (every grain's record at t_now
     and its cell cx, cz), so the call depends on the state alone.
 
-    Resting contacts (P_REST ≠ 0): a grain whose rebound from the bottom, or from a resting grain below it,
-    would bring it back within the TC duration (2 u'/|a_n| < t_c, u' the rebound speed, a_n the component of
-    a(t) < 0 along the contact normal) comes to rest there instead: fixed in the container frame, in lasting
-    contact (the t_c → 0 limit of a soft contact that never opens; its viscous friction, ∝ 1/t_c, stops the
-    sliding too). A flying grain that hits a resting one without coming to rest wakes it, and every resting
-    grain that rests on it, before the collision. Every resting grain starts flying, at rest, at the lift-off
+    Resting contacts (P_REST ≠ 0): while a(t) < 0, a grain that hits the bottom or a resting grain below it (or
+    beside it, while held from below) comes to rest there when the contact is a lasting one: its rebound would
+    bring it back within t_c (2 u'/|a| < t_c, u' the rebound speed), or the TC rule flags the impact (the grain
+    collided less than t_c ago). A resting grain is fixed in the container frame (the t_c → 0 limit of a soft
+    contact that never opens; its viscous friction, ∝ 1/t_c, stops the sliding too). A slow grain that is not
+    held bounces off the resting bed as off an immovable partner (the bottom's rules: reduced mass m0); any other
+    impact wakes the resting grain, and every resting grain that rests on it, before the collision. Every
+    resting grain starts flying, at rest, at the lift-off
     time, where a(t) turns positive (the whole resting bed leaves the bottom together).
     """
     n = st.shape[0]
@@ -834,8 +837,9 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                 up = nzv if s_ == i else -nzv  # vertical component of the normal from s to f
                 u_reb = eps * (-vn if vn < 0.0 else 0.0)
                 acc = accel(te, P)
-                slow = acc < 0.0 and 2.0 * u_reb < -acc * tc
-                held = acc < 0.0 and (up > 0.0 or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
+                pressed = acc < -ROUNDOFF * P[P_M]  # a(t) < 0 beyond round-off (not at the lift-off itself)
+                slow = pressed and 2.0 * u_reb < -acc * tc
+                held = pressed and (up > 0.0 or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
                 if slow and not held:
                     # a slow, unsupported grain against the side or the underside of the resting bed: it
                     # bounces off it as off a fixed obstacle (the bed is held by its load)
@@ -844,10 +848,13 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     vfn = st[f_, 2] * ux + st[f_, 3] * uz
                     tfx = st[f_, 2] - vfn * ux
                     tfz = st[f_, 3] - vfn * uz
-                    vfn2 = -eps * vfn if vfn < 0.0 else vfn
+                    # an immovable partner: the reduced mass is m0, as at the bottom (same spring and dashpot)
+                    e_fix = 1.0 if elastic else P[P_EPS_B]
+                    f_fix = 1.0 if elastic else P[P_TAN_B]
+                    vfn2 = -e_fix * vfn if vfn < 0.0 else vfn
                     if vfn < 0.0:
-                        tfx *= ft
-                        tfz *= ft
+                        tfx *= f_fix
+                        tfz *= f_fix
                     # an approach within round-off (the same contact would be found again at once): leave along
                     # the normal at least at a speed far below the TC scale
                     vfn2 = max(vfn2, SEPARATE * (-acc) * tc)
@@ -932,7 +939,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                         st[i, 2] *= P[P_TAN_B]
                 if rest_on:
                     acc = accel(te, P)
-                    if acc < 0.0 and (elastic or 2.0 * st[i, 3] < -acc * tc):
+                    if acc < -ROUNDOFF * P[P_M] and (elastic or 2.0 * st[i, 3] < -acc * tc):
                         set_rest(st, i)
                         n_rest += 1
                         report[R_REST] += 1
