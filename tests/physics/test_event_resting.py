@@ -164,3 +164,24 @@ def test_a_shaken_run_rests_and_resumes_bit_identically(tmp_path):
     assert np.array_equal(whole.sim.st, second.sim.st)
     s = whole.result().summary
     assert s["rest_fraction"] == pytest.approx(whole.sim.rests / whole.sim.collisions)
+
+
+def test_a_grain_held_within_the_gap_wakes_with_its_support():
+    """A grain rests when it is held within |a| t_c² of a resting grain below it, not only at exact contact; when
+    that support is knocked away it must wake with it, not hang in the air. Grain q rests 5e-5 mm (< g t_c² =
+    1e-4 mm) above k; a grain at 5 mm/cs knocks k away: q falls and comes to rest on a support again, on b."""
+    d = 2.0
+    th = -0.2
+    b = np.array([10.0, R])
+    k = np.array([10.0, R + d])
+    q = k + (d + 5e-5) * np.array([math.sin(th), math.cos(th)])
+    pos = np.array([b, k, q, [7.0, R + d - 0.1]])
+    sim = _still(pos, [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [5.0, 0.0]])
+    sim.st[:3, ev.REST] = 1.0
+    sim.advance(2000)  # 100 cs
+    p = sim.positions
+    dist = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1)) + 10 * np.eye(4)
+    assert dist.min() > d * (1 - 1e-9)
+    # q is no longer where it hung: it fell, and rests on the bottom or on another grain
+    assert p[2, 1] < q[1] - 0.1
+    assert p[2, 1] == pytest.approx(R, abs=1e-9) or dist[2].min() < d * (1 + 1e-6) + 1e-4
