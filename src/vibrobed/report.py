@@ -830,8 +830,8 @@ def beyond_blocks(out: Path) -> list[tuple]:
     b.append(("table", ["contact model", "claim 3: J falls with t_c", "claim 5: rise where σ ≈ 1, σ ≫ 1 at small t_c",
                         "seeds per point (least)"], rows))
     b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run. The engine runs "
-                   "(`--engine event`) and agrees with the soft engine on J at t_c ≤ 0.01 cs, but not on h_cm, v0 "
-                   "and σ (docs/event-engine.md), so it is not yet a point of this study."))
+                   "(`--engine event`) and agrees with the soft engine on J at four of six points with t_c ≤ 0.01 cs, "
+                   "but not on h_cm, v0 and σ (docs/event-engine.md), so it is not yet a point of this study."))
     if ds is not None and (out / "models" / "models.png").exists():
         b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
                                               "(mean ± s.e. over seeds; single seeds faint)."))
