@@ -839,7 +839,9 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                 acc = accel(te, P)
                 pressed = acc < -ROUNDOFF * P[P_M]  # a(t) < 0 beyond round-off (not at the lift-off itself)
                 slow = pressed and 2.0 * u_reb < -acc * tc
-                held = pressed and (up > 0.0 or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
+                # held: from below, or within |a| t_c² of the bottom or a resting grain below, or wedged (a second
+                # collision at this same instant: a grain squeezed between resting ones, a zero-time cascade)
+                held = pressed and (up > 0.0 or te <= tlast[f_] or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
                 if slow and not held:
                     # a slow, unsupported grain against the side or the underside of the resting bed: it
                     # bounces off it as off a fixed obstacle (the bed is held by its load)
