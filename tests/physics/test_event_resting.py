@@ -185,3 +185,16 @@ def test_a_grain_held_within_the_gap_wakes_with_its_support():
     # q is no longer where it hung: it fell, and rests on the bottom or on another grain
     assert p[2, 1] < q[1] - 0.1
     assert p[2, 1] == pytest.approx(R, abs=1e-9) or dist[2].min() < d * (1 + 1e-6) + 1e-4
+
+
+def test_a_grain_wedged_between_resting_grains_comes_to_rest_not_a_storm():
+    """A flying grain squeezed with zero gap between two resting grains (a row with no slack), moving up and
+    sideways: each bounce off one neighbour meets the other at the same instant. It comes to rest there (a lasting
+    contact on both sides) instead of an endless zero-time cascade; without that it was an event storm."""
+    d = 2.0
+    pos = [[10.0, 5.0], [10.0 + 2 * d, 5.0], [10.0 + d, 5.0]]
+    sim = _still(pos, [[0.0, 0.0], [0.0, 0.0], [1e-5, 0.1]])
+    sim.st[:2, ev.REST] = 1.0
+    sim.max_events_per_period = 1000
+    sim.advance(20)  # 1 cs
+    assert sim.resting_now == 3 and sim.totals[0] < 100
