@@ -1,8 +1,11 @@
 """Soft against event-driven (issue 10): agreement of J, h_cm, v0, σ as t_c falls, and the cost per period.
 
     python benchmarks/bench_event.py agree [--periods 20 --transient 5 --seeds 3 --jobs 2 --prep DIR]
-        [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1]
+        [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1
+         --wall-tangential-factor F]
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
+    python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
+        --prep DIR --figure PNG]
 
 ``agree``: the paper's bed (N = 100, ε = 0.9, wall factor 20) at t_c = 0.0316, 0.01, 0.00316, 0.001 cs and
 α = 2, 3, soft and event engines, seeds 0..k-1; prints mean ± s.e. over seeds per engine and
@@ -13,6 +16,15 @@ bed at max(t_c, 0.01 cs) (``event_prepare_contact_time``). Shorter than the pape
 t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 cs (α = 2, seeds 0..k-1; the
 median over the seeds, since the collisions per period vary from period to period), one after the other in one
 process, so the figures share the machine's state. ``--prep DIR`` keeps the prepared beds (shared by both).
+
+``phase``: where in the period the two engines' beds part. Soft and event runs, with the side walls' tangential
+dashpot as in the paper (D̃_t = wall_factor·D_t) and without it (``wall_tangential_factor = 0``), store 40 frames
+per period; per phase bin (mean over periods and seeds) it prints the centre-of-mass height h_cm, the bed's mean
+vertical velocity V_z (container frame), the lowest grain's gap above the bottom, and the grains within 1e-3 d0
+of a side wall, and per run the external vertical impulse on the bed while it flies (the lowest grain off the
+bottom at both ends of a frame interval): ΔV_z − ∫a(t)dt summed over such intervals, per period, which only the
+side walls can give. ``--figure`` draws h_cm, V_z and the gap against the phase for the smallest t_c, with the
+completely inelastic ball (the rigid-block limit) for reference.
 """
 
 from __future__ import annotations
@@ -44,14 +56,16 @@ def one(args):
 def agree(a) -> None:
     tcs = tuple(float(x) for x in a.tcs.split(","))
     alphas = tuple(float(x) for x in a.alphas.split(","))
-    extra = {"wall_factor": a.wall_factor, "tangential_ratio": a.tangential_ratio}
+    extra = {"wall_factor": a.wall_factor, "tangential_ratio": a.tangential_ratio,
+             "wall_tangential_factor": a.wall_tangential_factor}
     with _prep_dir(a) as prep:
         jobs = [(e, tc, al, sd, a.periods, a.transient, prep, extra) for tc in tcs for al in alphas
                 for sd in range(a.seeds) for e in ("soft", "event")]
         jobs.sort(key=lambda j: (j[1], j[0]))  # the costly soft runs at small t_c last, preparations shared
         with ProcessPoolExecutor(a.jobs) as pool:
             res = list(pool.map(one, jobs))
-    print(f"soft vs event, N = 100, eps = 0.9, wall factor {a.wall_factor:g}, D_t/D_n {a.tangential_ratio:g}, "
+    wtf = "" if a.wall_tangential_factor is None else f", side walls' D~_t/D_t {a.wall_tangential_factor:g}"
+    print(f"soft vs event, N = 100, eps = 0.9, wall factor {a.wall_factor:g}, D_t/D_n {a.tangential_ratio:g}{wtf}, "
           f"{a.transient} + {a.periods} periods, "
           f"{a.seeds} seeds; mean ± s.e. over seeds; z = (event - soft)/sqrt(se_e^2 + se_s^2)")
     print(f"{'t_c':>8} {'alpha':>5} {'obs':>6} {'soft':>17} {'event':>17} {'z':>6}   TC elastic share, rest share, collisions/period")
@@ -96,6 +110,124 @@ def speed(a) -> None:
                   flush=True)
 
 
+NB = 40  # phase bins (and frames) per period
+WALL_NEAR = 1e-3  # a grain within this many d0 of a side wall counts as touching it
+
+
+def profile(args):
+    """One run's phase profile: (NB, 4) bins of h_cm, V_z, lowest gap, grains at a side wall; and the external
+    vertical impulse per grain and period while the bed flies."""
+    from vibrobed.config import RunConfig
+    from vibrobed.protocol import run
+
+    engine, tc, alpha, seed, periods, transient, prep, wtf = args
+    c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
+                  series_per_period=NB, trajectory_every=1, wall_tangential_factor=wtf)
+    ds = run(c, prepared_dir=prep).dataset
+    t, pos, vel = ds["frame_time"].values, ds["traj_position"].values, ds["traj_velocity"].values
+    w = math.sqrt(alpha * c.gravity / c.amplitude)
+    period = 2.0 * math.pi / w
+    d, width = c.diameter, c.box_width
+    x, z = pos[:, :, 0], pos[:, :, 1]
+    vz = vel[:, :, 1].mean(axis=1)
+    gap = z.min(axis=1) - 0.5 * d
+    near = ((x < 0.5 * d + WALL_NEAR * d) | (x > width - 0.5 * d - WALL_NEAR * d)).sum(axis=1)
+    b = np.rint((t % period) / period * NB).astype(int) % NB  # the frames sit at the phases k/NB
+    prof = np.array([[m.mean() for m in (z.mean(axis=1)[b == k], vz[b == k], gap[b == k], near[b == k])]
+                     for k in range(NB)])
+    # V_z changes by ∫a dt in free flight; what is left is the side walls' impulse (pair forces cancel)
+    acc = -c.gravity * np.diff(t) - c.amplitude * w * (np.cos(w * t[1:]) - np.cos(w * t[:-1]))
+    free = (gap[:-1] > 0.0) & (gap[1:] > 0.0)
+    impulse = float((np.diff(vz) - acc)[free].sum()) / ((t[-1] - t[0]) / period)
+    return engine, tc, alpha, seed, wtf, prof, impulse
+
+
+def inelastic_ball(alpha, gravity=1.0, amplitude=1.1, n=NB):
+    """Height and velocity (container frame) of a completely inelastic ball on the shaken bottom, at the phases
+    k/n: at rest until a(t) = −g + A0ω² sin ωt turns positive, then free flight until it lands (period 1,
+    which holds for α below about 3.7)."""
+    w = math.sqrt(alpha * gravity / amplitude)
+    period = 2.0 * math.pi / w
+    t0 = math.asin(1.0 / alpha) / w
+
+    def flight(t):
+        s = t - t0
+        return (-0.5 * gravity * s * s - amplitude * (np.sin(w * t) - math.sin(w * t0)) + amplitude * w * math.cos(w * t0) * s,
+                -gravity * s - amplitude * w * (np.cos(w * t) - math.cos(w * t0)))
+
+    ts = t0 + np.linspace(0.01 * period, 2.0 * period, 200001)
+    land = ts[np.argmax(flight(ts)[0] < 0.0)]
+    tb = np.arange(n) / n * period
+    tb = np.where(tb < t0, tb + period, tb)  # phase measured from lift-off
+    zb, vb = flight(tb)
+    fly = tb <= land
+    return np.where(fly, zb, 0.0), np.where(fly, vb, 0.0), t0 / period, (land / period) % 1.0
+
+
+def phase(a) -> None:
+    tcs = tuple(float(x) for x in a.tcs.split(","))
+    alphas = tuple(float(x) for x in a.alphas.split(","))
+    cases = [(e, f) for f in (None, 0.0) for e in ("soft", "event")]
+    with _prep_dir(a) as prep:
+        jobs = [(e, tc, al, sd, a.periods, a.transient, prep, f) for tc in tcs for al in alphas
+                for e, f in cases for sd in range(a.seeds)]
+        with ProcessPoolExecutor(a.jobs) as pool:
+            res = list(pool.map(profile, jobs))
+    names = {None: "walls' D~_t as paper", 0.0: "walls' D~_t = 0"}
+    print(f"phase-resolved bed, N = 100, eps = 0.9, wall factor 20, {a.transient} + {a.periods} periods, seeds "
+          f"0..{a.seeds - 1}; {NB} frames per period; phase 0 = container at z0 = 0 moving up")
+    curves = {}
+    for tc in tcs:
+        for al in alphas:
+            zb, vb, t_off, t_land = inelastic_ball(al)
+            print(f"\nt_c = {tc:g} cs, alpha = {al:g}; completely inelastic ball: lift-off at phase {t_off:.3f}, "
+                  f"lands at {t_land:.3f}, height above its rest {zb.mean():.3f} mm (mean), peak {zb.max():.3f}")
+            print("phase        " + " ".join(f"{k / NB:5.2f}" for k in range(0, NB, 2)))
+            for e, f in cases:
+                rows = [r for r in res if r[:3] == (e, tc, al) and r[4] == f]
+                prof = np.mean([r[5] for r in rows], axis=0)
+                curves[(tc, al, e, f)] = prof
+                imp = [r[6] for r in rows]
+                print(f"-- {e}, {names[f]}: side walls' impulse on the flying bed per period and grain "
+                      f"{np.mean(imp):+.3f} mm/cs (seeds: {', '.join(f'{v:+.3f}' for v in imp)})")
+                for i, lab in enumerate(("h_cm", "V_z", "gap", "at wall")):
+                    print(f"  {lab:9s}  " + " ".join(f"{prof[k, i]:5.2f}" for k in range(0, NB, 2)))
+    if a.figure:
+        _phase_figure(a.figure, curves, min(tcs), alphas[0])
+
+
+def _phase_figure(path, curves, tc, alpha) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    zb, vb, _, _ = inelastic_ball(alpha)
+    ph = np.arange(NB) / NB
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
+    style = {("soft", None): ("C0", "-", "soft, walls' $\\tilde D_t$ as paper"),
+             ("event", None): ("C1", "-", "event, walls' $\\tilde D_t$ as paper"),
+             ("soft", 0.0): ("C0", "--", "soft, walls' $\\tilde D_t = 0$"),
+             ("event", 0.0): ("C1", "--", "event, walls' $\\tilde D_t = 0$")}
+    for (e, f), (col, ls, lab) in style.items():
+        prof = curves[(tc, alpha, e, f)]
+        axes[0].plot(ph, prof[:, 0] - prof[:, 0].min(), color=col, ls=ls, label=lab)
+        axes[1].plot(ph, prof[:, 1], color=col, ls=ls)
+        axes[2].plot(ph, prof[:, 2], color=col, ls=ls)
+    for ax, ref in ((axes[0], zb), (axes[1], vb), (axes[2], zb)):
+        ax.plot(ph, ref, color="0.5", lw=0.8, ls=":", label="inelastic ball" if ax is axes[0] else None)
+        ax.set_xlabel("phase $\\omega t / 2\\pi$")
+        ax.set_xlim(0, 1)
+    axes[0].set_ylabel("$h_{cm}$ above its lowest [mm]")
+    axes[1].set_ylabel("bed velocity $V_z$, container frame [mm/cs]")
+    axes[2].set_ylabel("lowest grain's gap to the bottom [mm]")
+    axes[0].legend(fontsize=7, loc="upper left")
+    fig.suptitle(f"Where the soft and hard beds part: N = 100, $\\alpha$ = {alpha:g}, $t_c$ = {tc:g} cs "
+                 f"(mean over periods and seeds)", fontsize=10)
+    fig.savefig(path, dpi=130)
+    print(f"\nfigure: {path}")
+
+
 def _prep_dir(a):
     import contextlib
     from pathlib import Path
@@ -108,7 +240,7 @@ def _prep_dir(a):
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("agree", "speed"))
+    p.add_argument("what", choices=("agree", "speed", "phase"))
     p.add_argument("--periods", type=int, default=None)
     p.add_argument("--transient", type=int, default=None)
     p.add_argument("--seeds", type=int, default=3)
@@ -117,9 +249,18 @@ def main() -> None:
     p.add_argument("--alphas", default="2,3", help="agree: accelerations")
     p.add_argument("--wall-factor", type=float, default=20.0, help="agree: the side walls' dissipation factor")
     p.add_argument("--tangential-ratio", type=float, default=1.0, help="agree: D_t/D_n (0: no tangential friction)")
+    p.add_argument("--wall-tangential-factor", type=float, default=None,
+                   help="agree: the side walls' tangential dashpot D~_t/D_t (default: the wall factor, the paper's)")
+    p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     a = p.parse_args()
-    if a.what == "agree":
+    if a.what == "phase":
+        a.periods = a.periods or 20
+        a.transient = 5 if a.transient is None else a.transient
+        a.tcs = a.tcs if a.tcs != "0.0316,0.01,0.00316,0.001" else "0.01,0.001"
+        a.alphas = a.alphas if a.alphas != "2,3" else "2"
+        phase(a)
+    elif a.what == "agree":
         a.periods = a.periods or 20
         a.transient = 5 if a.transient is None else a.transient
         agree(a)

@@ -25,6 +25,8 @@ RUN_FLAGS = {
     "width": ("--width", "box width L [d0]"),
     "amplitude": ("--amplitude", "amplitude A0 [mm]"),
     "wall_factor": ("--wall-factor", "lateral-wall dissipation factor D̃/D"),
+    "wall_tangential_factor": ("--wall-tangential-factor", "lateral walls' tangential dashpot D̃_t/D_t (unset: the wall "
+                               "factor; 0: free sliding along the side walls)"),
     "periods": ("--periods", "measured periods"),
     "transient": ("--transient", "transient periods"),
     "seed": ("--seed", "random seed"),
@@ -217,7 +219,8 @@ def cmd_params(args) -> int:
         return _print_model(model.summary(dtf), args.json)
     from .params import ContactParameters
 
-    p = ContactParameters.from_restitution(cfg.restitution, cfg.contact_time, cfg.wall_factor, cfg.tangential_ratio)
+    p = ContactParameters.from_restitution(cfg.restitution, cfg.contact_time, cfg.wall_factor, cfg.tangential_ratio,
+                                           wall_tangential_factor=cfg.wall_tangential_factor)
     s = p.summary(dtf)
     s["dt"] = s.pop("dt_suggested")
     if args.json:
@@ -294,6 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eps", type=_number_or_text, default=0.9)
     p.add_argument("--tc", type=_number_or_text, default=0.01)
     p.add_argument("--wall-factor", type=_number_or_text, default=20.0)
+    p.add_argument("--wall-tangential-factor", dest="wall_tangential_factor", type=_number_or_text, default=None,
+                   help=RUN_FLAGS["wall_tangential_factor"][1])
     p.add_argument("--dt-fraction", type=_number_or_text, default=50.0)
     from .cli_collide import add_law_arguments
 

@@ -28,7 +28,7 @@ def model_from(args):
     from .protocol import contact_model
 
     data = {"restitution": args.eps, "contact_time": args.tc, "wall_factor": args.wall_factor}
-    for field in list(LAW_FLAGS) + ["rotation"]:
+    for field in list(LAW_FLAGS) + ["rotation", "wall_tangential_factor"]:
         v = getattr(args, field, None)
         if v is not None:
             data[field] = v
@@ -74,6 +74,8 @@ def add_parsers(sub, number) -> None:
     c.add_argument("--eps", type=number, default=0.9, help="restitution of a d0 pair")
     c.add_argument("--tc", type=number, default=0.01, help="contact time of a d0 pair [cs]")
     c.add_argument("--wall-factor", type=number, default=20.0)
+    c.add_argument("--wall-tangential-factor", dest="wall_tangential_factor", type=number, default=None,
+                   help="lateral walls' tangential dashpot D~_t/D_t (unset: the wall factor)")
     c.add_argument("--dt-fraction", type=number, default=1000.0, help="dt = t_c / this (default 1000)")
     add_law_arguments(c, number)
     c.add_argument("--json", action="store_true", help="print the results as one JSON line at the end")

@@ -50,7 +50,7 @@ LATER_DEFAULTS = {
     "contact_law": "linear", "reference_velocity": 1.0, "friction_coefficient": None,
     "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
     "engine": "soft", "event_samples_per_period": 2000, "event_cap_per_period": 10**8, "event_prepare_contact_time": 0.01,
-    "event_core_slack": 1e-4, "event_resting": True,
+    "event_core_slack": 1e-4, "event_resting": True, "wall_tangential_factor": None,
 }
 ENGINES = ("soft", "event")
 
@@ -98,6 +98,8 @@ class RunConfig:
     contact_time: float = _f(0.01, "contact time t_c of a pair", "cs", lo=0.0, lo_open=True)
     tangential_ratio: float = _f(1.0, "D_t / D_n", lo=0.0)
     wall_factor: float = _f(20.0, "lateral-wall dissipation D̃/D", lo=0.0)
+    wall_tangential_factor: float | None = _f(None, "lateral walls' tangential dashpot D̃_t/D_t (unset: wall_factor, "
+                                                    "the paper's; 0: grains slide freely along the side walls)", lo=0.0)
     clip_normal: bool = _f(False, "clip attractive normal forces to zero")
     contact_law: str = _f("linear", "normal contact law (linear: the paper)", choices=LAW_NAMES)
     reference_velocity: float = _f(1.0, "impact speed at which a Hertz contact has (restitution, contact_time)", "mm/cs",
@@ -580,7 +582,7 @@ def tangential_rate(config: RunConfig) -> float | None:
     friction (None for the paper's model, whose rate wall_factor·D_t is resolved by its default dt).
 
     The slip u = v_t + ω R of a grain on a wall obeys m_t u'' + γ u' + K_t u = 0 (u' alone without
-    the spring), γ = wall_factor·D_t·m, K_t = tangential_stiffness_ratio·K·m, and m_t = m/3 with
+    the spring), γ = D̃_t·m (D̃_t = wall_factor·D_t unless wall_tangential_factor is set), K_t = tangential_stiffness_ratio·K·m, and m_t = m/3 with
     rotation (a disk: 1/m_t = 1/m + R²/I), m without. The fastest root of that equation is the
     rate. It uses the linear law's constants at the run's (ε, t_c), an estimate for the other laws.
     """
@@ -589,9 +591,15 @@ def tangential_rate(config: RunConfig) -> float | None:
     p = contact_parameters_or_error(config.restitution, config.contact_time, config.wall_factor,
                                     config.tangential_ratio)
     m_t = 1.0 / 3.0 if config.rotation else 1.0
-    a = 0.5 * config.wall_factor * p.tangential_dissipation / m_t
+    a = 0.5 * side_tangential_factor(config) * p.tangential_dissipation / m_t
     w2 = config.tangential_stiffness_ratio * p.spring_per_mass / m_t if config.friction_coefficient is not None else 0.0
     return a + math.sqrt(a * a - w2) if a * a > w2 else math.sqrt(w2)
+
+
+def side_tangential_factor(config) -> float:
+    """D̃_t/D_t of the lateral walls: ``wall_tangential_factor``, or ``wall_factor`` (the paper) when unset."""
+    f = config.wall_tangential_factor
+    return config.wall_factor if f is None else f
 
 
 def warnings_for(config: RunConfig) -> list[str]:

@@ -68,14 +68,14 @@ def collision_rules(p: ContactParameters) -> CollisionRules:
     the relative tangential velocity obeys m_red v̇_t = −D_t m0 v_t, so it decays as
     exp(−(m0/m_red) D_t t) over the contact: exp(−2 D_t t_c) for a pair (m_red = m0/2),
     exp(−D_t t_c,b) at the bottom and exp(−D̃_t t_c,w) at a side wall (m_red = m0,
-    D̃_t = wall_factor · D_t). An overdamped wall (t_c = ∞) stops the normal motion (ε = 0)
+    D̃_t = wall_factor · D_t, or wall_tangential_factor · D_t). An overdamped wall (t_c = ∞) stops the normal motion (ε = 0)
     and the tangential one too.
     """
     t_p, e_p = p.pair_contact()
     t_b, e_b = p.bottom_contact()
     t_w, e_w = p.side_wall_contact()
     dt = p.tangential_dissipation
-    dt_side = p.wall_dissipation_factor * dt
+    dt_side = p.side_tangential_factor * dt
     return CollisionRules(
         pair_normal=e_p, pair_tangential=math.exp(-2.0 * dt * t_p),
         bottom_normal=e_b, bottom_tangential=math.exp(-dt * t_b) if math.isfinite(t_b) else 0.0,

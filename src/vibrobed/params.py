@@ -44,12 +44,14 @@ class ContactParameters:
     normal_dissipation : D_n [cs⁻¹] (pairs and bottom)
     tangential_dissipation : D_t [cs⁻¹] (pairs and bottom)
     wall_dissipation_factor : D̃/D on the lateral walls (paper: 20)
+    wall_tangential_factor : D̃_t/D_t on the lateral walls (None: ``wall_dissipation_factor``, the paper)
     """
 
     spring_per_mass: float
     normal_dissipation: float
     tangential_dissipation: float
     wall_dissipation_factor: float = 20.0
+    wall_tangential_factor: float | None = None
 
     @classmethod
     def from_restitution(
@@ -58,10 +60,12 @@ class ContactParameters:
         contact_time: float,
         wall_dissipation_factor: float = 20.0,
         tangential_ratio: float = 1.0,
+        wall_tangential_factor: float | None = None,
     ) -> ContactParameters:
         """Invert Eqs. 5–6 exactly for a pair (reduced mass m0/2).
 
-        ``tangential_ratio`` is D_t/D_n (the paper: 1).
+        ``tangential_ratio`` is D_t/D_n (the paper: 1); ``wall_tangential_factor`` is D̃_t/D_t on the
+        lateral walls (None: the wall factor, as in the paper).
         """
         if not 0.0 < restitution < 1.0:
             raise ValueError("restitution must lie in (0, 1)")
@@ -74,7 +78,14 @@ class ContactParameters:
             normal_dissipation=mu,
             tangential_dissipation=tangential_ratio * mu,
             wall_dissipation_factor=wall_dissipation_factor,
+            wall_tangential_factor=wall_tangential_factor,
         )
+
+    @property
+    def side_tangential_factor(self) -> float:
+        """D̃_t/D_t on the lateral walls."""
+        f = self.wall_tangential_factor
+        return self.wall_dissipation_factor if f is None else f
 
     # -- derived contact properties ------------------------------------------------
     def pair_contact(self) -> tuple[float, float]:
@@ -103,7 +114,7 @@ class ContactParameters:
             "D_t": self.tangential_dissipation,
             "wall_factor": self.wall_dissipation_factor,
             "D_n_side_wall": self.wall_dissipation_factor * self.normal_dissipation,
-            "D_t_side_wall": self.wall_dissipation_factor * self.tangential_dissipation,
+            "D_t_side_wall": self.side_tangential_factor * self.tangential_dissipation,
             "t_c_wall": t_w,
             "eps_wall": e_w,
             "t_c_side_wall": t_s,

@@ -53,7 +53,8 @@ LIST_STATE = ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hi
 def contact_parameters(config: RunConfig) -> ContactParameters:
     """The paper's linear constants of ``config`` (whatever its law: the reference (K, D_n) at its (ε, t_c))."""
     return ContactParameters.from_restitution(
-        config.restitution, config.contact_time, config.wall_factor, config.tangential_ratio
+        config.restitution, config.contact_time, config.wall_factor, config.tangential_ratio,
+        wall_tangential_factor=config.wall_tangential_factor,
     )
 
 
@@ -62,7 +63,7 @@ def contact_model(config: RunConfig) -> ContactModel:
     return ContactModel(
         law=config.contact_law, restitution=config.restitution, contact_time=config.contact_time,
         wall_factor=config.wall_factor, tangential_ratio=config.tangential_ratio,
-        reference_velocity=config.reference_velocity, friction=config.friction_coefficient,
+        wall_tangential_factor=config.wall_tangential_factor, reference_velocity=config.reference_velocity, friction=config.friction_coefficient,
         tangential_stiffness_ratio=config.tangential_stiffness_ratio, rotation=config.rotation,
         diameter_spread=config.diameter_spread, clip_normal=config.clip_normal,
     )
@@ -81,7 +82,7 @@ def grain_diameters(config: RunConfig) -> np.ndarray | None:
 
 PREPARATION_FIELDS = (
     "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
-    "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
+    "wall_tangential_factor", "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
     "amplitude", "compaction_taps", "compaction_alpha", "contact_law", "reference_velocity", "friction_coefficient",
     "tangential_stiffness_ratio", "rotation", "diameter_spread",
 )

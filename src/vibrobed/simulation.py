@@ -172,7 +172,9 @@ class Simulation(TimeAverages):
     # -- parameters ---------------------------------------------------------------
     def _set_model(self, contact, clip_normal: bool) -> None:
         if isinstance(contact, ContactParameters):
-            self.model = ContactModel(wall_factor=contact.wall_dissipation_factor, clip_normal=bool(clip_normal))
+            self.model = ContactModel(wall_factor=contact.wall_dissipation_factor,
+                                      wall_tangential_factor=contact.wall_tangential_factor,
+                                      clip_normal=bool(clip_normal))
             k = contact.spring_per_mass
             self._constants = {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": contact.normal_dissipation,
                                "cn_wall": contact.normal_dissipation, "ct": contact.tangential_dissipation,
@@ -209,6 +211,7 @@ class Simulation(TimeAverages):
         return engine.Params(
             kn=c["kn"], kn_wall=c["kn_wall"], k2_ratio=c["k2_ratio"], cn=c["cn"], cn_wall=c["cn_wall"], ct=c["ct"],
             ct_wall=c["ct_wall"], side_factor=float(self.model.wall_factor),
+            side_factor_t=float(self.model.side_tangential_factor),
             friction=float(self.model.friction or 0.0), kt_ratio=float(self.model.tangential_stiffness_ratio),
             diam=self.diameter, width=float(self.container.width), skin=self.skin,
             cutoff=self.max_diameter + self.skin, floor=0.0 if self.clip_normal else -math.inf, grav=self.gravity,

@@ -77,7 +77,7 @@ def constants(restitution, contact_time, *, tangential_ratio, wall_factor, refer
             "ct": tangential_ratio, "ct_wall": tangential_ratio}
 
 
-def derived(c: dict, side_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
     return {"K_H_over_m0": c["kn"], "K_H_wall_over_m0": c["kn_wall"], "tsuji_c": c["cn"],
             "tsuji_c_side_wall": side_factor * c["cn"]}
 

@@ -33,10 +33,10 @@ def constants(restitution, contact_time, *, tangential_ratio, wall_factor, refer
             "ct_wall": tangential_ratio * mu}
 
 
-def derived(c: dict, side_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
     """Constants a user reads (``vibrobed params``, results), with the paper's names."""
     return {"K_over_m0": c["kn"], "D_n": c["cn"], "D_t": c["ct"],
-            "D_n_side_wall": side_factor * c["cn"], "D_t_side_wall": side_factor * c["ct"]}
+            "D_n_side_wall": side_factor * c["cn"], "D_t_side_wall": side_t_factor * c["ct"]}
 
 
 def contacts(c: dict, side_factor: float, speed: float) -> dict:

@@ -31,6 +31,7 @@ class ContactModel:
     law : one of ``linear`` (the paper), ``hertz``, ``walton_braun``.
     restitution, contact_time : ε and t_c [cs] of a head-on d0 pair (Hertz: at ``reference_velocity``).
     wall_factor : the lateral walls multiply every dashpot by this (paper: 20).
+    wall_tangential_factor : the lateral walls' tangential dashpot factor instead (None: wall_factor).
     tangential_ratio : D_t / D_n of the viscous tangential dashpot.
     reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c).
     friction : Coulomb coefficient μ; None is the paper's purely viscous tangential law.
@@ -44,6 +45,7 @@ class ContactModel:
     restitution: float = 0.9
     contact_time: float = 0.01
     wall_factor: float = 20.0
+    wall_tangential_factor: float | None = None
     tangential_ratio: float = 1.0
     reference_velocity: float = 1.0
     friction: float | None = None
@@ -61,6 +63,14 @@ class ContactModel:
             raise ValueError("contact_time must be > 0")
         if self.friction is not None and not (math.isfinite(self.friction) and self.friction >= 0.0):
             raise ValueError("friction: the Coulomb coefficient must be finite and >= 0")
+        f = self.wall_tangential_factor
+        if f is not None and not (math.isfinite(f) and f >= 0.0):
+            raise ValueError("wall_tangential_factor: must be finite and >= 0")
+
+    @property
+    def side_tangential_factor(self) -> float:
+        """The factor of the lateral walls' tangential dashpot."""
+        return self.wall_factor if self.wall_tangential_factor is None else self.wall_tangential_factor
 
     @property
     def law_id(self) -> int:
@@ -91,8 +101,10 @@ class ContactModel:
         out["t_c"], out["eps"] = at["pair"]
         out["t_c_wall"], out["eps_wall"] = at["bottom"]
         out["t_c_side_wall"], out["eps_side_wall"] = at["side_wall"]
-        out.update(mod.derived(c, self.wall_factor))
+        out.update(mod.derived(c, self.wall_factor, self.side_tangential_factor))
         out["wall_factor"] = self.wall_factor
+        if self.wall_tangential_factor is not None:
+            out["wall_tangential_factor"] = self.wall_tangential_factor
         if self.law == "hertz":
             out["v_ref"] = self.reference_velocity
             for tag, f in (("quarter", 0.25), ("ref", 1.0), ("four", 4.0)):

@@ -32,9 +32,9 @@ def constants(restitution, contact_time, *, tangential_ratio, wall_factor, refer
             "ct": dt_rate, "ct_wall": dt_rate}
 
 
-def derived(c: dict, side_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
     return {"K1_over_m0": c["kn"], "K2_over_m0": c["kn"] * c["k2_ratio"], "D_t": c["ct"],
-            "D_t_side_wall": side_factor * c["ct"]}
+            "D_t_side_wall": side_t_factor * c["ct"]}
 
 
 def _contact(k1, k2, m):

@@ -15,7 +15,7 @@ combination goes through :mod:`.generic`.
 
 Walls are the lateral planes x = 0 and x = L and the bottom z = 0, all at rest in
 the container frame in which the engine integrates; the lateral walls dissipate with
-D̃ = side_factor × D, the bottom with D. Errors are the named codes of :mod:`.layout`.
+D̃_n = side_factor × D_n, D̃_t = side_factor_t × D_t, the bottom with D. Errors are the named codes of :mod:`.layout`.
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p):
     floor = p.floor
     rad = 0.5 * p.diam
     dn_w = p.side_factor * dn
-    dt_w = p.side_factor * dt_
+    dt_w = p.side_factor_t * dt_
     right = p.width - rad
     n_left = counts[0]
     n_side = n_left + counts[1]

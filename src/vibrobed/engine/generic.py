@@ -153,7 +153,8 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
     """Add the wall forces on the candidates (left, right, bottom); return the contact count.
 
     Left wall: n = (−1, 0), t = (0, −1); right: n = (1, 0), t = (0, 1); bottom:
-    n = (0, −1), t = (1, 0). The lateral walls multiply both dashpots by ``side_factor``."""
+    n = (0, −1), t = (1, 0). The lateral walls multiply the normal dashpot by ``side_factor``, the
+    tangential one by ``side_factor_t``."""
     d0 = p.diam
     rad = grains.rad
     inv_m = grains.inv_mass
@@ -198,7 +199,7 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
             k, c, ct = k0, c0, ct0
         if w < 2:
             c *= p.side_factor
-            ct *= p.side_factor
+            ct *= p.side_factor_t
         fn, gt, ks, h1 = law_normal(law, p, d, vn, k, c, ct, whist[1, w, i] if hist_on else 0.0)
         ft, xi = tangential(friction, p, vt, fn, gt, ks, whist[0, w, i] if hist_on else 0.0)
         if hist_on:

@@ -50,7 +50,8 @@ Params = namedtuple(
         "cn_wall",  # bottom normal dashpot constant
         "ct",  # pair tangential dashpot constant
         "ct_wall",  # bottom tangential dashpot constant
-        "side_factor",  # lateral walls multiply every dashpot by this
+        "side_factor",  # lateral walls multiply the normal dashpot by this
+        "side_factor_t",  # and the tangential dashpot by this (the paper: side_factor)
         "friction",  # Coulomb coefficient μ (0 with the viscous tangential law)
         "kt_ratio",  # tangential spring / normal stiffness (Coulomb friction)
         "diam",  # reference diameter d0 [mm]
