@@ -1,5 +1,6 @@
 """Resting contacts of the event-driven engine: a grain comes to rest on the bottom or on a resting grain
-when its contact is a lasting one, and the resting bed lifts off where a(t) turns positive."""
+when its contact is a lasting one, and the resting bed lifts off where a(t) turns positive. (A shaken run with
+resting grains resumes bit-identically: tests/reliability/test_event_resume.py.)"""
 
 from __future__ import annotations
 
@@ -8,12 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from vibrobed.config import RunConfig
 from vibrobed.container import Container
 from vibrobed.engine import event as ev
 from vibrobed.event_engine import EventSimulation, collision_rules
 from vibrobed.params import ContactParameters
-from vibrobed.protocol import Runner
 
 TC = 0.01
 PAPER = ContactParameters.from_restitution(0.9, TC, 20.0)
@@ -140,30 +139,6 @@ def test_a_stack_comes_to_rest_touching_and_a_hard_impact_wakes_it():
     p = sim2.positions
     dist = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1)) + 10 * np.eye(4)
     assert dist.min() > d * (1 - 1e-9)
-
-
-def test_a_shaken_run_rests_and_resumes_bit_identically(tmp_path):
-    """Through the protocol (N = 30, t_c = 0.001 cs, α = 2): grains come to rest every period, the summary says
-    how many, and a checkpoint taken while grains rest resumes to the same final state."""
-    c = RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
-                  compaction_taps=2)
-    whole = Runner(c)
-    whole.prepare(tmp_path / "prep")
-    while not whole.done():
-        whole.advance_period()
-    assert whole.sim.rests > 30 and whole.sim.totals[5] >= 3  # comings to rest, lift-offs
-    first = Runner(c)
-    first.prepare(tmp_path / "prep")
-    first.advance_period()
-    first.advance_period()
-    first.checkpoint(tmp_path / "ck.npz")
-    second = Runner(c)
-    second.restore(tmp_path / "ck.npz")
-    while not second.done():
-        second.advance_period()
-    assert np.array_equal(whole.sim.st, second.sim.st)
-    s = whole.result().summary
-    assert s["rest_fraction"] == pytest.approx(whole.sim.rests / whole.sim.collisions)
 
 
 def test_a_grain_held_within_the_gap_wakes_with_its_support():

@@ -16,12 +16,15 @@ FAST = dict(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=
 
 def test_resume_is_bit_identical(tmp_path):
     """Checkpoint after 2 of 4 periods, restore into a fresh Runner and finish: every number of the result and
-    the final state equal those of the uninterrupted run (the queue is rebuilt from the state at every chunk)."""
+    the final state equal those of the uninterrupted run (the queue is rebuilt from the state at every chunk).
+    Grains come to rest every period (resting contacts), so the checkpoint is taken while some rest, and the
+    summary's rest share counts them."""
     c = RunConfig(**FAST)
     whole = Runner(c)
     whole.prepare(tmp_path / "prep")
     while not whole.done():
         whole.advance_period()
+    assert whole.sim.rests > 30 and whole.sim.totals[5] >= 3  # comings to rest, lift-offs
     first = Runner(c)
     first.prepare(tmp_path / "prep")
     first.advance_period()
@@ -37,6 +40,7 @@ def test_resume_is_bit_identical(tmp_path):
     b = {k: v for k, v in second.result().summary.items() if not k.endswith("_s")}
     assert a == b
     assert a["events"] > 0 and 0.0 <= a["tc_elastic_fraction"] <= 1.0 and a["engine"] == "event"
+    assert a["rest_fraction"] == pytest.approx(whole.sim.rests / whole.sim.collisions)
 
 
 def test_cli_event_run(tmp_path, capsys):
