@@ -410,7 +410,7 @@ def predict_rest(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, 
 
 
 @njit(cache=True)
-def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP):
+def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP):
     """Find grain i's next event after t (state of every grain valid at t). Returns an error code.
 
     A flying grain's pairs with flying grains are roots of a quadratic; with resting grains, :func:`pair_root`,
@@ -470,6 +470,7 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP
             j = head[jz * nx + jx]
             while j >= 0:
                 if j != i and st[j, REST] != 0.0:
+                    rbuf[n_rest] = j  # searched below, in this order, once the vertical events bound the search
                     n_rest += 1
                 elif j != i:
                     zj, vzj = flight_z(st, j, t, s, c, P)
@@ -506,28 +507,17 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP
             best, kind, part = tb - t, EV_CELL_Z, 1
             t_lim = tb
     # resting neighbours: the grain accelerates towards them, so a root search, up to the earliest event so far
-    if n_rest > 0:
-        for ddz in range(-1, 2):
-            jz = iz + ddz
-            if jz < 0 or jz >= nz:
-                continue
-            for ddx in range(-1, 2):
-                jx = ix + ddx
-                if jx < 0 or jx >= nx:
-                    continue
-                j = head[jz * nx + jx]
-                while j >= 0:
-                    if j != i and st[j, REST] != 0.0:
-                        tr, stat = pair_root(st, i, st[j, 0], st[j, 1], t, t_lim, P)
-                        if stat:
-                            return E_ROOT
-                        if tr < 0.0:
-                            epart[i] = j
-                            return E_OVERLAP
-                        if tr < t_lim:
-                            best, kind, part, pc = tr - t, EV_PAIR, j, count[j]
-                            t_lim = tr
-                    j = nxt[j]
+    for m in range(n_rest):
+        j = rbuf[m]
+        tr, stat = pair_root(st, i, st[j, 0], st[j, 1], t, t_lim, P)
+        if stat:
+            return E_ROOT
+        if tr < 0.0:
+            epart[i] = j
+            return E_OVERLAP
+        if tr < t_lim:
+            best, kind, part, pc = tr - t, EV_PAIR, j, count[j]
+            t_lim = tr
     if best > horizon:
         best, kind, part = horizon, EV_RECHECK, -1
     if not best >= 0.0:
@@ -696,14 +686,14 @@ def supported(f, s, gap, st, cx, cz, head, nxt, P, IP):
 
 
 @njit(cache=True)
-def build_queue(t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP):
+def build_queue(t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, heap, hpos, P, IP):
     """Predict every grain's next event at t (flying grains first: a resting grain's search stops at its
     flying neighbours' events) and order the heap. Returns (error code, grain)."""
     n = st.shape[0]
     for sweep in range(2):
         for i in range(n):
             if (st[i, REST] != 0.0) == (sweep == 1):
-                code = predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                code = predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                 if code:
                     return code, i
     for k in range(n):
@@ -748,7 +738,8 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
     heap = np.arange(n)
     hpos = np.arange(n)
     woken = np.zeros(n, np.int64)
-    code, g = build_queue(t_now, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP)
+    rbuf = np.zeros(n, np.int64)  # predict: the resting neighbours of the grain it predicts
+    code, g = build_queue(t_now, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, heap, hpos, P, IP)
     if code:
         _fail(report, rtime, code, 0, g, epart[g], t_now)
         return
@@ -779,7 +770,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     count[q] += 1
             n_rest = 0
             report[R_WAKE] += 1
-            code, g = build_queue(t_wake, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, heap, hpos, P, IP)
+            code, g = build_queue(t_wake, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, heap, hpos, P, IP)
             if code:
                 _fail(report, rtime, code, pops, g, epart[g], t_wake)
                 return
@@ -806,7 +797,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
         if kind == EV_PAIR:
             j = epart[i]
             if count[j] != ecount[i]:
-                code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                 if code:
                     _fail(report, rtime, code, pops, i, epart[i], te)
                     return
@@ -870,7 +861,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     if elastic:
                         report[R_ELASTIC] += 1
                     for g in (f_, s_):
-                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                         if code:
                             _fail(report, rtime, code, pops, g, epart[g], te)
                             return
@@ -887,7 +878,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                     if elastic:
                         report[R_ELASTIC] += 1
                     for g in (f_, s_):
-                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                         if code:
                             _fail(report, rtime, code, pops, g, epart[g], te)
                             return
@@ -914,14 +905,14 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
             count[j] += 1
             report[R_PAIR] += 1
             for g in (i, j):
-                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                 if code:
                     _fail(report, rtime, code, pops, g, epart[g], te)
                     return
                 heap_fix(heap, hpos, evt, g, n)
             for m in range(1, nw):  # the grains that rested on the woken one (every flying grain predicted first)
                 g = woken[m]
-                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+                code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
                 if code:
                     _fail(report, rtime, code, pops, g, epart[g], te)
                     return
@@ -953,7 +944,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
             tlast[i] = te
             count[i] += 1
             report[R_WALL] += 1
-            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
             if code:
                 _fail(report, rtime, code, pops, i, epart[i], te)
                 return
@@ -966,7 +957,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                 else:
                     cz[i] = min(max(cz[i] + epart[i], 0), nz - 1)
                 cell_insert(head, nxt, prv, cell, i, cz[i] * nx + cx[i])
-            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, P, IP)
+            code = predict(i, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
             if code:
                 _fail(report, rtime, code, pops, i, epart[i], te)
                 return
