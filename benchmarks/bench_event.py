@@ -20,10 +20,11 @@ process, so the figures share the machine's state. ``--prep DIR`` keeps the prep
 ``phase``: where in the period the two engines' beds part. Soft and event runs, with the side walls' tangential
 dashpot as in the paper (D̃_t = wall_factor·D_t) and without it (``wall_tangential_factor = 0``), store 40 frames
 per period; per phase bin (mean over periods and seeds) it prints the centre-of-mass height h_cm, the bed's mean
-vertical velocity V_z (container frame), the lowest grain's gap above the bottom, and the grains within 1e-3 d0
-of a side wall, and per run the external vertical impulse on the bed while it flies (the lowest grain off the
-bottom at both ends of a frame interval): ΔV_z − ∫a(t)dt summed over such intervals, per period, which only the
-side walls can give. ``--figure`` draws h_cm, V_z and the gap against the phase for the smallest t_c, with the
+vertical velocity V_z (container frame), the lowest grain's gap above the bottom, the grains within 1e-3 d0 of a
+side wall, and the external vertical impulse per grain ΔV_z − ∫a(t)dt over the frame interval ending there
+(pair forces cancel in V_z). While the bed rises (from lift-off to the inelastic ball's apex, with the lowest
+grain off the bottom at both ends of an interval) only the side walls can give it: its sum per period is printed
+per run. ``--figure`` draws h_cm, V_z and the gap against the phase for the smallest t_c, with the
 completely inelastic ball (the rigid-block limit) for reference.
 """
 
@@ -115,8 +116,8 @@ WALL_NEAR = 1e-3  # a grain within this many d0 of a side wall counts as touchin
 
 
 def profile(args):
-    """One run's phase profile: (NB, 4) bins of h_cm, V_z, lowest gap, grains at a side wall; and the external
-    vertical impulse per grain and period while the bed flies."""
+    """One run's phase profile: (NB, 5) bins of h_cm, V_z, lowest gap, grains at a side wall, external impulse per
+    grain; and the external impulse per grain and period while the bed rises off the bottom."""
     from vibrobed.config import RunConfig
     from vibrobed.protocol import run
 
@@ -133,12 +134,15 @@ def profile(args):
     gap = z.min(axis=1) - 0.5 * d
     near = ((x < 0.5 * d + WALL_NEAR * d) | (x > width - 0.5 * d - WALL_NEAR * d)).sum(axis=1)
     b = np.rint((t % period) / period * NB).astype(int) % NB  # the frames sit at the phases k/NB
-    prof = np.array([[m.mean() for m in (z.mean(axis=1)[b == k], vz[b == k], gap[b == k], near[b == k])]
-                     for k in range(NB)])
-    # V_z changes by ∫a dt in free flight; what is left is the side walls' impulse (pair forces cancel)
+    # V_z changes by ∫a dt in free flight; what is left is the bottom's and the side walls' impulse
     acc = -c.gravity * np.diff(t) - c.amplitude * w * (np.cos(w * t[1:]) - np.cos(w * t[:-1]))
-    free = (gap[:-1] > 0.0) & (gap[1:] > 0.0)
-    impulse = float((np.diff(vz) - acc)[free].sum()) / ((t[-1] - t[0]) / period)
+    ext = np.concatenate([[np.nan], np.diff(vz) - acc])  # over the interval that ends at each frame
+    prof = np.array([[np.nanmean(m) for m in (z.mean(axis=1)[b == k], vz[b == k], gap[b == k], near[b == k],
+                                              ext[b == k])] for k in range(NB)])
+    _, _, t_off, _, t_top = inelastic_ball(alpha, c.gravity, c.amplitude)
+    ph0, ph1 = (t[:-1] % period) / period, (t[1:] % period) / period
+    rising = (ph0 >= t_off - 1e-9) & (ph1 <= t_top) & (ph1 > ph0) & (gap[:-1] > 0.0) & (gap[1:] > 0.0)
+    impulse = float(ext[1:][rising].sum()) / ((t[-1] - t[0]) / period)
     return engine, tc, alpha, seed, wtf, prof, impulse
 
 
@@ -161,7 +165,8 @@ def inelastic_ball(alpha, gravity=1.0, amplitude=1.1, n=NB):
     tb = np.where(tb < t0, tb + period, tb)  # phase measured from lift-off
     zb, vb = flight(tb)
     fly = tb <= land
-    return np.where(fly, zb, 0.0), np.where(fly, vb, 0.0), t0 / period, (land / period) % 1.0
+    top = ts[np.argmax(flight(ts)[1] < 0.0)]
+    return np.where(fly, zb, 0.0), np.where(fly, vb, 0.0), t0 / period, (land / period) % 1.0, top / period
 
 
 def phase(a) -> None:
@@ -179,18 +184,19 @@ def phase(a) -> None:
     curves = {}
     for tc in tcs:
         for al in alphas:
-            zb, vb, t_off, t_land = inelastic_ball(al)
+            zb, vb, t_off, t_land, t_top = inelastic_ball(al)
             print(f"\nt_c = {tc:g} cs, alpha = {al:g}; completely inelastic ball: lift-off at phase {t_off:.3f}, "
-                  f"lands at {t_land:.3f}, height above its rest {zb.mean():.3f} mm (mean), peak {zb.max():.3f}")
+                  f"apex at {t_top:.3f}, lands at {t_land:.3f}, height above its rest {zb.mean():.3f} mm (mean), "
+                  f"peak {zb.max():.3f}")
             print("phase        " + " ".join(f"{k / NB:5.2f}" for k in range(0, NB, 2)))
             for e, f in cases:
                 rows = [r for r in res if r[:3] == (e, tc, al) and r[4] == f]
                 prof = np.mean([r[5] for r in rows], axis=0)
                 curves[(tc, al, e, f)] = prof
                 imp = [r[6] for r in rows]
-                print(f"-- {e}, {names[f]}: side walls' impulse on the flying bed per period and grain "
+                print(f"-- {e}, {names[f]}: side walls' impulse on the rising bed per period and grain "
                       f"{np.mean(imp):+.3f} mm/cs (seeds: {', '.join(f'{v:+.3f}' for v in imp)})")
-                for i, lab in enumerate(("h_cm", "V_z", "gap", "at wall")):
+                for i, lab in enumerate(("h_cm", "V_z", "gap", "at wall", "impulse")):
                     print(f"  {lab:9s}  " + " ".join(f"{prof[k, i]:5.2f}" for k in range(0, NB, 2)))
     if a.figure:
         _phase_figure(a.figure, curves, min(tcs), alphas[0])
@@ -202,7 +208,7 @@ def _phase_figure(path, curves, tc, alpha) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    zb, vb, _, _ = inelastic_ball(alpha)
+    zb, vb, *_ = inelastic_ball(alpha)
     ph = np.arange(NB) / NB
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6), constrained_layout=True)
     style = {("soft", None): ("C0", "-", "soft, walls' $\\tilde D_t$ as paper"),
