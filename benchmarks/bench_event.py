@@ -4,6 +4,7 @@
         [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1
          --wall-tangential-factor F]
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
+    python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR]
     python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
         --prep DIR --figure PNG]
 
@@ -17,15 +18,23 @@ t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 
 median over the seeds, since the collisions per period vary from period to period), one after the other in one
 process, so the figures share the machine's state. ``--prep DIR`` keeps the prepared beds (shared by both).
 
+``scale``: the event engine at N = 100, 1000, 10⁴ with the paper's bed depth (N/100 · 13 d0 wide, about 7.7
+layers), α = 2, t_c = 0.001 cs, seed 0: the wall time of the preparation (the soft bed's settling at 0.01 cs and
+its separation into hard disks, timed on its own), and of the shaking per period, collisions per period, events/s
+and µs per collision (O(log N) per event: the heap; the cells keep every search local).
+
 ``phase``: where in the period the two engines' beds part. Soft and event runs, with the side walls' tangential
 dashpot as in the paper (D̃_t = wall_factor·D_t) and without it (``wall_tangential_factor = 0``), store 40 frames
-per period; per phase bin (mean over periods and seeds) it prints the centre-of-mass height h_cm, the bed's mean
-vertical velocity V_z (container frame), the lowest grain's gap above the bottom, the grains within 1e-3 d0 of a
-side wall, and the external vertical impulse per grain ΔV_z − ∫a(t)dt over the frame interval ending there
-(pair forces cancel in V_z). While the bed rises (from lift-off to the inelastic ball's apex, with the lowest
-grain off the bottom at both ends of an interval) only the side walls can give it: its sum per period is printed
-per run. ``--figure`` draws h_cm, V_z and the gap against the phase for the smallest t_c, with the
-completely inelastic ball (the rigid-block limit) for reference.
+per period; over the measured periods, per phase bin (mean over periods and seeds) it prints the centre-of-mass
+height h_cm, the bed's mean vertical velocity V_z (container frame), the lowest grain's gap above the bottom, the
+grains within 1e-3 d0 of a side wall, and the external vertical impulse per grain ΔV_z − ∫a(t)dt over the frame
+interval ending there (pair forces cancel in V_z). While the bed rises (from lift-off to the inelastic ball's apex,
+with the lowest grain off the bottom at both ends of an interval) only the side walls can give it: its sum per
+period is printed per run (bottom contacts between two frames, T/40 apart, are not seen: the D̃_t = 0 runs' value
+is the error floor of this measure), with the root mean square over all frames of the bed's mean velocity V_z and
+of the grains' velocities about the bed's mean (v0² is about the sum of their squares). ``--figure`` draws h_cm,
+V_z and the gap against the phase for the smallest t_c, with the completely inelastic ball (the rigid-block limit)
+for reference.
 """
 
 from __future__ import annotations
@@ -125,9 +134,10 @@ def profile(args):
     c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
                   series_per_period=NB, trajectory_every=1, wall_tangential_factor=wtf)
     ds = run(c, prepared_dir=prep).dataset
-    t, pos, vel = ds["frame_time"].values, ds["traj_position"].values, ds["traj_velocity"].values
     w = math.sqrt(alpha * c.gravity / c.amplitude)
     period = 2.0 * math.pi / w
+    keep = ds["frame_time"].values >= transient * period * (1.0 - 1e-12)  # the measured periods only
+    t, pos, vel = (ds[k].values[keep] for k in ("frame_time", "traj_position", "traj_velocity"))
     d, width = c.diameter, c.box_width
     x, z = pos[:, :, 0], pos[:, :, 1]
     vz = vel[:, :, 1].mean(axis=1)
@@ -143,7 +153,10 @@ def profile(args):
     ph0, ph1 = (t[:-1] % period) / period, (t[1:] % period) / period
     rising = (ph0 >= t_off - 1e-9) & (ph1 <= t_top) & (ph1 > ph0) & (gap[:-1] > 0.0) & (gap[1:] > 0.0)
     impulse = float(ext[1:][rising].sum()) / ((t[-1] - t[0]) / period)
-    return engine, tc, alpha, seed, wtf, prof, impulse
+    vm = vel.mean(axis=1, keepdims=True)
+    block = float(np.sqrt(np.mean(vm[:, 0, 1] ** 2)))
+    about = float(np.sqrt(np.mean(np.sum((vel - vm) ** 2, axis=2))))
+    return engine, tc, alpha, seed, wtf, prof, impulse, block, about
 
 
 def inelastic_ball(alpha, gravity=1.0, amplitude=1.1, n=NB):
@@ -195,7 +208,9 @@ def phase(a) -> None:
                 curves[(tc, al, e, f)] = prof
                 imp = [r[6] for r in rows]
                 print(f"-- {e}, {names[f]}: side walls' impulse on the rising bed per period and grain "
-                      f"{np.mean(imp):+.3f} mm/cs (seeds: {', '.join(f'{v:+.3f}' for v in imp)})")
+                      f"{np.mean(imp):+.3f} mm/cs (seeds: {', '.join(f'{v:+.3f}' for v in imp)}); rms of V_z "
+                      f"{np.mean([r[7] for r in rows]):.3f}, of the velocities about it {np.mean([r[8] for r in rows]):.3f}"
+                      " mm/cs")
                 for i, lab in enumerate(("h_cm", "V_z", "gap", "at wall", "impulse")):
                     print(f"  {lab:9s}  " + " ".join(f"{prof[k, i]:5.2f}" for k in range(0, NB, 2)))
     if a.figure:
@@ -234,6 +249,49 @@ def _phase_figure(path, curves, tc, alpha) -> None:
     print(f"\nfigure: {path}")
 
 
+def scale(a) -> None:
+    import time
+
+    from vibrobed.config import RunConfig
+    from vibrobed.event_engine import hard_rest_state
+    from vibrobed.protocol import Runner
+
+    ns = tuple(int(x) for x in a.grains.split(","))
+    print(f"event engine against N (alpha = 2, t_c = 0.001 cs, seed 0, width N/100 * 13 d0, {a.transient} + "
+          f"{a.periods} periods)")
+    print(f"{'N':>7} {'width':>6} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
+          f"{'events/s':>9} {'us/collision':>12} {'rest share':>10}", flush=True)
+    warm = Runner(RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=1, transient=0,
+                            settle_time=50.0, compaction_taps=2))
+    warm.prepare()
+    warm.advance_period()  # the kernels compiled (or loaded from numba's cache) before any timing
+    with _prep_dir(a) as prep:
+        for n in ns:
+            c = RunConfig(engine="event", contact_time=0.001, n_grains=n, width=13.0 * n / 100, alpha=2.0, seed=0,
+                          periods=a.periods, transient=a.transient)
+            r = Runner(c)
+            t0 = time.perf_counter()
+            r.prepare(prep)
+            t_prep = time.perf_counter() - t0
+            soft = Runner(c.replace(engine="soft", contact_time=0.01))
+            soft.prepare(prep)  # the same settled bed, from the cache
+            t0 = time.perf_counter()
+            hard_rest_state(soft.sim.positions, c.diameter * (1.0 - c.event_core_slack), r.width,
+                            0.5 * c.gravity * c.contact_time**2)
+            t_sep = time.perf_counter() - t0
+            settle = r.settle_seconds if r.settle_seconds else t_prep - t_sep
+            ev0 = r.sim.collisions
+            t0 = time.perf_counter()
+            while not r.done():
+                r.advance_period()
+            wall = time.perf_counter() - t0
+            per = a.periods + a.transient
+            nev = r.sim.collisions - ev0
+            print(f"{n:>7} {c.width:>6g} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
+                  f"{nev / wall:>9.3g} {1e6 * wall / nev:>12.3g} {r.sim.rests / max(1, r.sim.collisions):>10.3f}",
+                  flush=True)
+
+
 def _prep_dir(a):
     import contextlib
     from pathlib import Path
@@ -246,7 +304,8 @@ def _prep_dir(a):
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("agree", "speed", "phase"))
+    p.add_argument("what", choices=("agree", "speed", "phase", "scale"))
+    p.add_argument("--grains", default="100,1000,10000", help="scale: numbers of grains")
     p.add_argument("--periods", type=int, default=None)
     p.add_argument("--transient", type=int, default=None)
     p.add_argument("--seeds", type=int, default=3)
@@ -260,7 +319,11 @@ def main() -> None:
     p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     a = p.parse_args()
-    if a.what == "phase":
+    if a.what == "scale":
+        a.periods = a.periods or 3
+        a.transient = 1 if a.transient is None else a.transient
+        scale(a)
+    elif a.what == "phase":
         a.periods = a.periods or 20
         a.transient = 5 if a.transient is None else a.transient
         a.tcs = a.tcs if a.tcs != "0.0316,0.01,0.00316,0.001" else "0.01,0.001"

@@ -229,8 +229,9 @@ def cmd_params(args) -> int:
     print(f"pair:        t_c = {s['t_c']:.6g} cs, eps = {s['eps']:.6g}")
     print(f"             K/m0 = {s['K_over_m0']:.6g} cs^-2, D_n = {s['D_n']:.6g} cs^-1, D_t = {s['D_t']:.6g} cs^-1")
     print(f"bottom:      t_c = {s['t_c_wall']:.6g} cs, eps = {s['eps_wall']:.6g}  (mu = D_n/2)")
+    tf = f", tangential factor {s['wall_tangential_factor']:g}" if "wall_tangential_factor" in s else ""
     print(f"side walls:  D~_n = {s['D_n_side_wall']:.6g}, D~_t = {s['D_t_side_wall']:.6g} cs^-1 "
-          f"(factor {s['wall_factor']:g}); t_c = {s['t_c_side_wall']:.6g} cs, eps = {s['eps_side_wall']:.6g}")
+          f"(factor {s['wall_factor']:g}{tf}); t_c = {s['t_c_side_wall']:.6g} cs, eps = {s['eps_side_wall']:.6g}")
     print(f"suggested dt = t_c/{dtf:g} = {s['dt']:.6g} cs")
     return 0
 

@@ -578,15 +578,18 @@ TANGENTIAL_RESOLUTION = 0.05  # a run should resolve the fastest tangential rela
 
 
 def tangential_rate(config: RunConfig) -> float | None:
-    """Fastest relaxation rate [cs⁻¹] of the tangential slip at a side wall, with rotation or Coulomb
-    friction (None for the paper's model, whose rate wall_factor·D_t is resolved by its default dt).
+    """Fastest relaxation rate [cs⁻¹] of the tangential slip at a side wall, with rotation, Coulomb
+    friction or a wall_tangential_factor above the wall factor (None for the paper's model, whose rate
+    wall_factor·D_t is resolved by its default dt, and for smaller factors).
 
     The slip u = v_t + ω R of a grain on a wall obeys m_t u'' + γ u' + K_t u = 0 (u' alone without
-    the spring), γ = D̃_t·m (D̃_t = wall_factor·D_t unless wall_tangential_factor is set), K_t = tangential_stiffness_ratio·K·m, and m_t = m/3 with
-    rotation (a disk: 1/m_t = 1/m + R²/I), m without. The fastest root of that equation is the
-    rate. It uses the linear law's constants at the run's (ε, t_c), an estimate for the other laws.
+    the spring), γ = D̃_t·m (D̃_t = wall_factor·D_t unless wall_tangential_factor is set),
+    K_t = tangential_stiffness_ratio·K·m, and m_t = m/3 with rotation (a disk: 1/m_t = 1/m + R²/I), m
+    without. The fastest root of that equation is the rate. It uses the linear law's constants at the
+    run's (ε, t_c), an estimate for the other laws.
     """
-    if config.friction_coefficient is None and not config.rotation:
+    if (config.friction_coefficient is None and not config.rotation
+            and side_tangential_factor(config) <= config.wall_factor):
         return None
     p = contact_parameters_or_error(config.restitution, config.contact_time, config.wall_factor,
                                     config.tangential_ratio)
@@ -594,6 +597,14 @@ def tangential_rate(config: RunConfig) -> float | None:
     a = 0.5 * side_tangential_factor(config) * p.tangential_dissipation / m_t
     w2 = config.tangential_stiffness_ratio * p.spring_per_mass / m_t if config.friction_coefficient is not None else 0.0
     return a + math.sqrt(a * a - w2) if a * a > w2 else math.sqrt(w2)
+
+
+def _fast_slip_cause(config) -> str:
+    causes = (["rotation"] if config.rotation else []) + (
+        ["Coulomb friction"] if config.friction_coefficient is not None else []) + (
+        [f"wall_tangential_factor = {config.wall_tangential_factor:g}"]
+        if side_tangential_factor(config) > config.wall_factor else [])
+    return " and ".join(causes)
 
 
 def side_tangential_factor(config) -> float:
@@ -610,9 +621,7 @@ def warnings_for(config: RunConfig) -> list[str]:
     if rate is not None and rate * dt > TANGENTIAL_RESOLUTION:
         need = math.ceil(rate * config.contact_time / TANGENTIAL_RESOLUTION)
         out.append(
-            f"dt_fraction = {config.dt_fraction:g}: with {'rotation' if config.rotation else ''}"
-            f"{' and ' if config.rotation and config.friction_coefficient is not None else ''}"
-            f"{'Coulomb friction' if config.friction_coefficient is not None else ''} the tangential slip at the side "
+            f"dt_fraction = {config.dt_fraction:g}: with {_fast_slip_cause(config)} the tangential slip at the side "
             f"walls relaxes at about {rate:.3g} cs^-1, which dt = t_c/{config.dt_fraction:g} resolves in "
             f"{1.0 / (rate * dt):.2g} steps; use dt_fraction >= {need} (at t_c/50 Hertz with friction and rotation "
             f"gave J 25 % low against LAMMPS, at t_c/200 they agree)"

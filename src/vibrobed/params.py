@@ -120,4 +120,4 @@ class ContactParameters:
             "t_c_side_wall": t_s,
             "eps_side_wall": e_s,
             "dt_suggested": t_c / dt_fraction,
-        }
+        } | ({} if self.wall_tangential_factor is None else {"wall_tangential_factor": self.wall_tangential_factor})

@@ -208,6 +208,8 @@ def params_text(data: SweepData, skip=()) -> str:
         parts.append(f"t_c = {b['contact_time']:g} cs")
     if "wall_factor" not in skip and b.get("wall_factor", 20.0) != 20.0:
         parts.append(f"wall factor {b['wall_factor']:g}")
+    if "wall_tangential_factor" not in skip and b.get("wall_tangential_factor") is not None:
+        parts.append(f"side walls' D̃_t/D_t {b['wall_tangential_factor']:g}")
     if b.get("gravity", 1.0) != 1.0:
         parts.append(f"g = {b['gravity']:g} mm/cs²")
     parts.append(f"{b['periods']} periods after {b['transient']}")

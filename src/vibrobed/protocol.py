@@ -299,7 +299,9 @@ class Runner:
     def restore(self, path: Path) -> None:
         with np.load(path, allow_pickle=False) as z:
             d = {k: z[k] for k in z.files}
-        if _result_settings(json.loads(str(d["config"]))) != _result_settings(self.config.to_dict()):
+        # compared as run keys compare them: a setting added later and left at its default is absent from
+        # checkpoints written before it existed, and means the same
+        if keyed(_result_settings(json.loads(str(d["config"])))) != keyed(_result_settings(self.config.to_dict())):
             raise ValueError(f"{path} belongs to another config")
         sim = self._simulation(d["rest_positions"], self.shaken, float(d["dt"]))
         state = {"g": d.get("g"), "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}

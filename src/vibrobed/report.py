@@ -831,7 +831,11 @@ def beyond_blocks(out: Path) -> list[tuple]:
                         "seeds per point (least)"], rows))
     b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run. The engine runs "
                    "(`--engine event`) and agrees with the soft engine on J at four of six points with t_c ≤ 0.01 cs, "
-                   "but not on h_cm, v0 and σ (docs/event-engine.md), so it is not yet a point of this study."))
+                   "but not on h_cm, v0 and σ: the paper's side walls hold the soft bed as it rises (their viscous "
+                   "tangential force grows as 1/t_c in a lasting contact, which hard disks do not have). Without the "
+                   "walls' tangential dashpot h_cm, v0 and σ close in as t_c falls and agree at t_c = 0.001 cs, "
+                   "except v0 at α = 2 (4 % high) (docs/event-engine.md). With the paper's walls the event engine "
+                   "is not the soft model's limit, so it is not a point of this study."))
     if ds is not None and (out / "models" / "models.png").exists():
         b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
                                               "(mean ± s.e. over seeds; single seeds faint)."))

@@ -19,9 +19,10 @@ from vibrobed.collide import collide
 from vibrobed.config import keyed
 from vibrobed.contact.model import ContactModel
 from vibrobed.container import Container
+from vibrobed.engine import event as ev
 from vibrobed.event_engine import EventSimulation, collision_rules
 from vibrobed.params import ContactParameters
-from vibrobed.protocol import preparation_key
+from vibrobed.protocol import Runner, preparation_key
 
 
 @pytest.mark.parametrize("factor", [0.0, 1.0, 5.0, None])
@@ -59,7 +60,9 @@ def test_unset_factor_is_the_papers_model():
     a = ContactParameters.from_restitution(0.9, 0.001, 20.0)
     b = ContactParameters.from_restitution(0.9, 0.001, 20.0, wall_tangential_factor=20.0)
     assert collision_rules(a) == collision_rules(b)
-    assert a.summary() == b.summary()
+    sb = b.summary()
+    assert sb.pop("wall_tangential_factor") == 20.0 and "wall_tangential_factor" not in a.summary()
+    assert a.summary() == sb
     cfg = RunConfig()
     assert "wall_tangential_factor" not in keyed(cfg.to_dict())
     set0 = cfg.replace(wall_tangential_factor=0.0)
@@ -75,3 +78,19 @@ def test_bad_factor_is_refused_naming_the_field(value):
     if isinstance(value, float):
         with pytest.raises(ValueError, match="wall_tangential_factor"):
             dataclasses.replace(ContactModel(), wall_tangential_factor=value)
+
+
+@pytest.mark.parametrize("factor", [0.0, 3.0])
+def test_the_setting_reaches_both_engines_through_the_protocol(factor):
+    """A RunConfig's factor is what the soft kernels and the event engine's side-wall rule get (a keyword dropped
+    between the config and the engines would leave the paper's 20 there)."""
+    p = ContactParameters.from_restitution(0.9, 0.001, 20.0)
+    pos = [[5.0, 5.0], [9.0, 5.0]]
+    soft = Runner(RunConfig(contact_time=0.001, wall_tangential_factor=factor))
+    sim = soft._simulation(pos, soft.shaken, 1e-5)
+    assert sim._params.side_factor_t == factor and sim._params.side_factor == 20.0
+    event = Runner(RunConfig(engine="event", contact_time=0.001, wall_tangential_factor=factor))
+    esim = event._simulation(pos, event.shaken, 1e-3)
+    t_w, _ = p.side_wall_contact()
+    assert esim.P[ev.P_TAN_W] == pytest.approx(math.exp(-factor * p.tangential_dissipation * t_w), rel=1e-12)
+    assert esim.P[ev.P_EPS_W] == pytest.approx(p.side_wall_contact()[1], rel=1e-12)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from vibrobed.config import ConfigError, RunConfig, step_budget
+from vibrobed.engine import event as ev
 from vibrobed.protocol import Runner, run
 
 FAST = dict(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
@@ -30,6 +31,19 @@ def test_resume_is_bit_identical(tmp_path):
     first.advance_period()
     first.advance_period()
     first.checkpoint(tmp_path / "ck.npz")
+    assert (first.sim.st[:, ev.REST] != 0.0).any()
+    # a checkpoint written before a later setting existed (no key for it) restores; one of a run made with the
+    # TC model alone (no event_resting key: it predates resting contacts) is refused
+    old = dict(np.load(tmp_path / "ck.npz"))
+    cfg = json.loads(str(old["config"]))
+    for drop, ok in (("wall_tangential_factor", True), ("event_resting", False)):
+        np.savez(tmp_path / f"old-{drop}.npz", **(old | {"config": np.array(json.dumps(
+            {k: v for k, v in cfg.items() if k != drop}))}))
+        if ok:
+            Runner(c).restore(tmp_path / f"old-{drop}.npz")
+        else:
+            with pytest.raises(ValueError, match="belongs to another config"):
+                Runner(c).restore(tmp_path / f"old-{drop}.npz")
     second = Runner(c)
     second.restore(tmp_path / "ck.npz")
     while not second.done():

@@ -74,3 +74,8 @@ def test_tangential_resolution_warning_for_rotation_and_friction():
     assert any("use dt_fraction >= 112" in w for w in warnings_for(c))
     assert not any("tangential slip" in w for w in warnings_for(c.replace(dt_fraction=200.0)))
     assert not any("tangential slip" in w for w in warnings_for(RunConfig(friction_coefficient=0.5)))  # no rotation: 1.19/t_c
+    # a side walls' tangential dashpot stiffer than the paper's: rate f D_t (f = 100: 1054 cs⁻¹, 4.7 steps of t_c/50)
+    fast = RunConfig(wall_tangential_factor=100.0)
+    assert tangential_rate(fast) == pytest.approx(100.0 * -math.log(0.9) / 0.01, rel=1e-12)
+    assert any("wall_tangential_factor = 100" in w and "use dt_fraction >= 211" in w for w in warnings_for(fast))
+    assert tangential_rate(RunConfig(wall_tangential_factor=10.0)) is None  # slower than the paper's walls
