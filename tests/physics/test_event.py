@@ -237,3 +237,62 @@ def test_hard_rest_state_removes_overlaps_of_a_full_row():
     assert dx.min() >= d * (1 - 1e-10)
     assert hard[:, 1].min() == pytest.approx(0.5 * d + 5e-7, rel=1e-12)
     assert hard[:, 0].min() >= 0.5 * d and hard[:, 0].max() <= 26.0 - 0.5 * d
+
+
+def _separate_double_loop(pos, d, width, gap, tol, max_sweeps):
+    """The separation written as the plain O(N²) double loop (the specification the cell version must meet)."""
+    n, target = len(pos), d + gap
+    lo, hi = 0.5 * target, width - 0.5 * target
+    for _ in range(max_sweeps):
+        moved = False
+        for i in range(n):
+            for k, bound, up in ((1, lo, True), (0, lo, True), (0, hi, False)):
+                if (pos[i, k] < bound) if up else (pos[i, k] > bound):
+                    pos[i, k] = bound
+                    moved = True
+        for i in range(n):
+            for j in range(i + 1, n):
+                dx, dz = pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1]
+                r2 = dx * dx + dz * dz
+                if r2 < (target - tol) * (target - tol):
+                    r = math.sqrt(r2)
+                    if r == 0.0:
+                        dx, dz, r = 0.0, 1.0, 1.0
+                    push = 0.5 * (target - r)
+                    ux, uz = dx / r, dz / r
+                    pos[i, 0] -= push * ux
+                    pos[i, 1] -= push * uz
+                    pos[j, 0] += push * ux
+                    pos[j, 1] += push * uz
+                    moved = True
+        if not moved:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("case", ["settled", "random", "coincident", "far push"])
+def test_separation_with_cells_is_the_double_loop(case):
+    """The separation bins the grains into cells (O(N) per sweep, so that N = 10⁴ is quick) but must push the
+    same pairs in the same order as the double loop: identical positions, to the bit. 'settled': a soft bed's
+    overlaps (1e-4 d0, the cells hold); 'random': grains dropped anywhere, overlaps up to d0; 'coincident': two
+    centres on one point; 'far push': grain 0 is pushed 1 mm, out of its cells' reach, onto grain 2 (the rest of
+    that sweep then compares every pair, as the double loop does)."""
+    from vibrobed.engine.event_prep import separate_kernel
+
+    rng = np.random.default_rng(7)
+    d, width = 2.0 * (1 - 1e-4), 16.0
+    if case == "random":
+        pos = np.column_stack([rng.uniform(0, width, 40), rng.uniform(0, 12, 40)])
+    elif case == "far push":
+        pos = np.array([[5.0, 5.0], [5.001, 5.0], [2.1, 5.0]])
+    else:
+        x, z = np.meshgrid(1.0 + 2.0 * np.arange(8), 1.0 + 1.7320508 * np.arange(5))
+        pos = np.column_stack([x.ravel() + 1.0 * (np.arange(40) // 8 % 2), z.ravel()])
+        pos[:, 0] = np.minimum(pos[:, 0], width - 1.0)
+        pos += rng.normal(0, 2e-4, pos.shape)
+        if case == "coincident":
+            pos[5] = pos[6]
+    a, b = pos.copy(), pos.copy()
+    assert separate_kernel(a, d, width, 1e-4, 1e-10, 100_000) == _separate_double_loop(b, d, width, 1e-4, 1e-10,
+                                                                                       100_000)
+    assert np.array_equal(a, b)
