@@ -2,7 +2,7 @@
 
     python benchmarks/bench_event.py agree [--periods 20 --transient 5 --seeds 3 --jobs 2 --prep DIR]
         [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1
-         --wall-tangential-factor F]
+         --wall-tangential-factor F --no-resting --tc-factor F]
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
     python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR]
     python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
@@ -54,8 +54,11 @@ def one(args):
     from vibrobed.protocol import run
 
     engine, tc, alpha, seed, periods, transient, prep, *extra = args
+    extra = dict(extra[0]) if extra else {}
+    if "event_tc_factor" in extra:  # the TC model's duration, a multiple of the run's t_c
+        extra["event_tc_time"] = extra.pop("event_tc_factor") * tc
     c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
-                  **(extra[0] if extra else {}))
+                  **extra)
     r = run(c, prepared_dir=prep)
     s = r.summary
     shake = s["steps"] / s["steps_per_s"]
@@ -68,6 +71,10 @@ def agree(a) -> None:
     alphas = tuple(float(x) for x in a.alphas.split(","))
     extra = {"wall_factor": a.wall_factor, "tangential_ratio": a.tangential_ratio,
              "wall_tangential_factor": a.wall_tangential_factor}
+    if a.no_resting:
+        extra["event_resting"] = False
+    if a.tc_factor is not None:
+        extra["event_tc_factor"] = a.tc_factor
     with _prep_dir(a) as prep:
         jobs = [(e, tc, al, sd, a.periods, a.transient, prep, extra) for tc in tcs for al in alphas
                 for sd in range(a.seeds) for e in ("soft", "event")]
@@ -75,6 +82,8 @@ def agree(a) -> None:
         with ProcessPoolExecutor(a.jobs) as pool:
             res = list(pool.map(one, jobs))
     wtf = "" if a.wall_tangential_factor is None else f", side walls' D~_t/D_t {a.wall_tangential_factor:g}"
+    wtf += ", event: TC model alone" if a.no_resting else ""
+    wtf += "" if a.tc_factor is None else f", event: TC duration {a.tc_factor:g} t_c"
     print(f"soft vs event, N = 100, eps = 0.9, wall factor {a.wall_factor:g}, D_t/D_n {a.tangential_ratio:g}{wtf}, "
           f"{a.transient} + {a.periods} periods, "
           f"{a.seeds} seeds; mean ± s.e. over seeds; z = (event - soft)/sqrt(se_e^2 + se_s^2)")
@@ -316,6 +325,8 @@ def main() -> None:
     p.add_argument("--tangential-ratio", type=float, default=1.0, help="agree: D_t/D_n (0: no tangential friction)")
     p.add_argument("--wall-tangential-factor", type=float, default=None,
                    help="agree: the side walls' tangential dashpot D~_t/D_t (default: the wall factor, the paper's)")
+    p.add_argument("--no-resting", action="store_true", help="agree: event runs with the TC model alone")
+    p.add_argument("--tc-factor", type=float, default=None, help="agree: the event runs' TC duration in units of t_c")
     p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     a = p.parse_args()

@@ -51,6 +51,7 @@ LATER_DEFAULTS = {
     "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
     "engine": "soft", "event_samples_per_period": 2000, "event_cap_per_period": 10**8, "event_prepare_contact_time": 0.01,
     "event_core_slack": 1e-4, "event_resting": True, "wall_tangential_factor": None,
+    "event_tc_time": None,
 }
 ENGINES = ("soft", "event")
 
@@ -131,6 +132,8 @@ class RunConfig:
     event_resting: bool = _f(True, "event engine: resting contacts (a grain whose impact on the bottom or on a resting grain "
                                    "below it the TC model flags as an enduring contact, or whose rebound would return within "
                                    "t_c, rests there until the lift-off); false: the TC model alone")
+    event_tc_time: float | None = _f(None, "event engine: the TC model's duration (unset: contact_time, the hard "
+                                           "counterpart of the soft run at t_c)", "cs", lo=0.0)
     event_core_slack: float = _f(1e-4, "event engine: the hard disks' diameter is d0 (1 - this); a box L = 13 d0 holds a "
                                        "row of 13 disks of d0 only with zero slack (an infinitely fast Newton's cradle)",
                                  lo=0.0, hi=0.01)

@@ -202,7 +202,8 @@ class Runner:
             return EventSimulation(
                 positions, rules=contact_parameters(c), container=container, dt=dt,
                 diameter=self.d0 * (1.0 - c.event_core_slack),
-                gravity=c.gravity, tc_time=c.contact_time, samples_per_period=c.event_samples_per_period,
+                gravity=c.gravity, tc_time=c.contact_time if c.event_tc_time is None else c.event_tc_time,
+                samples_per_period=c.event_samples_per_period,
                 max_events_per_period=c.event_cap_per_period, resting=c.event_resting,
             )
         return Simulation(

@@ -94,3 +94,17 @@ def test_event_run_matches_soft_preparation(tmp_path):
     ev = run(RunConfig(**FAST), prepared_dir=tmp_path)
     soft = run(RunConfig(**{**FAST, "engine": "soft", "contact_time": 0.01}), prepared_dir=tmp_path)
     assert ev["h_cm0"] == pytest.approx(soft["h_cm0"], abs=1e-3)
+
+
+def test_tc_duration_setting():
+    """event_tc_time sets the TC model's duration (the resting rule's t_c too); unset it is the run's t_c, and
+    run keys do not change."""
+    pos = [[5.0, 5.0], [9.0, 5.0]]
+    for tc_time, expect in ((None, 0.001), (1e-5, 1e-5)):
+        r = Runner(RunConfig(engine="event", contact_time=0.001, event_tc_time=tc_time))
+        sim = r._simulation(pos, r.shaken, 1e-3)
+        assert sim.tc_time == expect and sim.P[ev.P_TC] == expect
+    assert RunConfig(engine="event", event_tc_time=None).key() == RunConfig(engine="event").key()
+    assert RunConfig(engine="event", event_tc_time=1e-5).key() != RunConfig(engine="event").key()
+    with pytest.raises(ConfigError, match="^event_tc_time:"):
+        RunConfig(engine="event", event_tc_time=-1.0)
