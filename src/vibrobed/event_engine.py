@@ -31,7 +31,8 @@ from .simulation import ChunkStats, SimulationError, TimeAverages
 
 DEFAULT_SAMPLES_PER_PERIOD = 2000
 OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error
-ROOT_TOLERANCE = 1e-13  # [mm]: the bottom root is accepted within this height
+ROOT_TOLERANCE = 1e-13  # [mm]: a root is accepted within this gap (or ROUNDOFF_ULPS ulp of the box, if larger)
+ROUNDOFF_ULPS = 8  # a gap computed from coordinates of size s is exact to a few ulp of s (3 in |r_i − r_j| − d)
 ROOT_MIN_STEP = 1e-10  # [cs]: the root finder's smallest step (at tangencies)
 CELL_MARGIN = 1e-6  # [d0]: a grain changes cell this far beyond an edge
 
@@ -175,7 +176,11 @@ class EventSimulation(TimeAverages):
         P[ev.P_OVERLAP_TOL] = OVERLAP_TOLERANCE * self.diameter
         P[ev.P_SAMPLE_DT] = (period / self.samples_per_period) if not still else self.dt
         P[ev.P_HORIZON] = period if not still else 10.0
-        P[ev.P_FTOL] = ROOT_TOLERANCE
+        # coordinates carry round-off of their size: a box 1300 d0 wide, 4.5e-13 mm (more than ROOT_TOLERANCE), and a
+        # gap computed from them would dip below zero on a separating pair. The size: the width, or twice the bed's
+        # depth N d0²/L (fixed by the set-up, so that a restored state gets the same tolerance).
+        size = max(float(c.width), 2.0 * self.n * self.diameter**2 / float(c.width))
+        P[ev.P_FTOL] = max(ROOT_TOLERANCE, ROUNDOFF_ULPS * np.finfo(np.float64).eps * size)
         P[ev.P_HMIN] = ROOT_MIN_STEP
         P[ev.P_CELL_MARGIN] = self.cell_margin
         P[ev.P_REST] = 1.0 if self.resting else 0.0

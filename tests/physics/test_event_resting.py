@@ -173,3 +173,31 @@ def test_a_grain_wedged_between_resting_grains_comes_to_rest_not_a_storm():
     sim.max_events_per_period = 1000
     sim.advance(20)  # 1 cs
     assert sim.resting_now == 3 and sim.totals[0] < 100
+
+
+def test_root_tolerance_covers_the_round_off_of_large_coordinates():
+    """A box 1300 d0 wide (N = 10⁴ at the paper's depth): a flying grain at x ≈ 2363 mm slides up, separating,
+    along the side of a resting grain. Positions there carry 4.5e-13 mm of round-off, so the gap dips to −1.3e-13
+    a step later. With the fixed 1e-13 mm tolerance the root finder took that for a contact at the start, over and
+    over (a storm of 10⁸ events at the same instant, found by bench_event.py scale); the tolerance is now 8 ulp of
+    the box's size (4.6e-12 mm here), and the root finder sees no contact within the next cs."""
+    from vibrobed.container import Container
+    from vibrobed.event_engine import EventSimulation, collision_rules
+    from vibrobed.params import ContactParameters
+
+    sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
+                          container=Container.from_alpha(2600.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,
+                          diameter=2.0 * (1 - 1e-4))
+    st = np.zeros((2, ev.N_ST))
+    st[0, :7] = [2362.6948206479397, 7.948097901782753, 1.0887640588423675e-05, 0.04295413951734721,
+                 8.509023283597859, -0.8879211375065033, 0.45999571038125714]
+    st[1, :2] = [2360.6950207121768, 7.948604777235992]
+    st[1, ev.REST] = 1.0
+    te = 8.509023283597868
+    gap, rate, _, _ = ev._gap(st, 0, te, st[1, 0], st[1, 1], sim.P)
+    assert abs(gap) < 1e-15 and rate > 0.0  # touching, separating
+    t, status = ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, sim.P)
+    assert status == 0 and t == math.inf
+    old = sim.P.copy()
+    old[ev.P_FTOL] = 1e-13
+    assert ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, old)[0] == te  # the storm's cause
