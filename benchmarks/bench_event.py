@@ -4,7 +4,8 @@
         [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1
          --wall-tangential-factor F --no-resting --tc-factor F]
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
-    python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR]
+    python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
+        --tcs 0.001 --alphas 2]
     python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
         --prep DIR --figure PNG]
 
@@ -19,7 +20,7 @@ median over the seeds, since the collisions per period vary from period to perio
 process, so the figures share the machine's state. ``--prep DIR`` keeps the prepared beds (shared by both).
 
 ``scale``: the event engine at N = 100, 1000, 10⁴ with the paper's bed depth (N/100 · 13 d0 wide, about 7.7
-layers), α = 2, t_c = 0.001 cs, seed 0: the wall time of the preparation (the soft bed's settling at 0.01 cs and
+layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft bed's settling at 0.01 cs and
 its separation into hard disks, timed on its own), and of the shaking per period, collisions per period, events/s
 and µs per collision (O(log N) per event: the heap; the cells keep every search local).
 
@@ -266,17 +267,18 @@ def scale(a) -> None:
     from vibrobed.protocol import Runner
 
     ns = tuple(int(x) for x in a.grains.split(","))
-    print(f"event engine against N (alpha = 2, t_c = 0.001 cs, seed 0, width N/100 * 13 d0, {a.transient} + "
-          f"{a.periods} periods)")
-    print(f"{'N':>7} {'width':>6} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
+    tcs = tuple(float(x) for x in a.tcs.split(","))
+    alphas = tuple(float(x) for x in a.alphas.split(","))
+    print(f"event engine against N (seed 0, width N/100 * 13 d0, {a.transient} + {a.periods} periods)")
+    print(f"{'N':>7} {'width':>6} {'alpha':>5} {'t_c':>7} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
           f"{'events/s':>9} {'us/collision':>12} {'rest share':>10}", flush=True)
     warm = Runner(RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=1, transient=0,
                             settle_time=50.0, compaction_taps=2))
     warm.prepare()
     warm.advance_period()  # the kernels compiled (or loaded from numba's cache) before any timing
     with _prep_dir(a) as prep:
-        for n in ns:
-            c = RunConfig(engine="event", contact_time=0.001, n_grains=n, width=13.0 * n / 100, alpha=2.0, seed=0,
+        for n, al, tc in ((n, al, tc) for n in ns for al in alphas for tc in tcs):
+            c = RunConfig(engine="event", contact_time=tc, n_grains=n, width=13.0 * n / 100, alpha=al, seed=0,
                           periods=a.periods, transient=a.transient)
             r = Runner(c)
             t0 = time.perf_counter()
@@ -296,7 +298,7 @@ def scale(a) -> None:
             wall = time.perf_counter() - t0
             per = a.periods + a.transient
             nev = r.sim.collisions - ev0
-            print(f"{n:>7} {c.width:>6g} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
+            print(f"{n:>7} {c.width:>6g} {al:>5g} {tc:>7g} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
                   f"{nev / wall:>9.3g} {1e6 * wall / nev:>12.3g} {r.sim.rests / max(1, r.sim.collisions):>10.3f}",
                   flush=True)
 
@@ -333,6 +335,8 @@ def main() -> None:
     if a.what == "scale":
         a.periods = a.periods or 3
         a.transient = 1 if a.transient is None else a.transient
+        a.tcs = a.tcs if a.tcs != "0.0316,0.01,0.00316,0.001" else "0.001"
+        a.alphas = a.alphas if a.alphas != "2,3" else "2"
         scale(a)
     elif a.what == "phase":
         a.periods = a.periods or 20
