@@ -40,9 +40,10 @@ WARN_SECONDS = 86_400.0  # ... and so does one estimated to take more than a day
 # 13.5 µs at N = 10³, 135 µs at N = 10⁴); Verlet is about 30 % faster.
 SECONDS_PER_STEP = 1.0e-6
 SECONDS_PER_GRAIN_STEP = 1.35e-8
-# Rough wall time of one period of the event engine per grain (benchmarks/bench_event.py, α = 2, N = 100): about
-# 2 ms at t_c >= 0.001 cs; below, the TC model's rattling of the resting bed makes it grow about as 1/t_c
-EVENT_SECONDS_PER_PERIOD_GRAIN = 2e-3
+# Rough wall time of one period of the event engine per grain (benchmarks/bench_event.py speed and scale, with
+# resting contacts): 5e-5 to 1.3e-4 s at t_c = 0.001 cs (N = 100 to 10⁴, α 2 to 6); below, it grows by ×1.6
+# (N = 100) to ×18 (N = 10⁴) over two decades of t_c: estimated as 1e-4 s × sqrt(0.001 cs / t_c)
+EVENT_SECONDS_PER_PERIOD_GRAIN = 1e-4
 EVENT_REFERENCE_TC = 1e-3
 # Settings added after vibrobed 0.2: left out of run and preparation keys while they
 # hold their default, so every earlier run keeps its key (and its directory).
@@ -287,7 +288,7 @@ def _budget(c) -> dict[str, float]:
     log_total = _logadd(log_prep, log_shake)
     rate = SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * c.n_grains
     if c.engine == "event":  # the shaking costs events, not steps: estimate it at EVENT_SECONDS_PER_PERIOD_GRAIN
-        per_period = EVENT_SECONDS_PER_PERIOD_GRAIN * c.n_grains * max(1.0, EVENT_REFERENCE_TC / c.contact_time)
+        per_period = EVENT_SECONDS_PER_PERIOD_GRAIN * c.n_grains * max(1.0, EVENT_REFERENCE_TC / c.contact_time) ** 0.5
         secs = _logadd(log_prep + math.log(rate), math.log(c.transient + c.periods) + math.log(per_period))
         return {"log_per_period": math.log(spp), "log_prep": log_prep, "log_spp": math.log(spp), "log_shake": log_shake,
                 "log_total": log_total, "log_seconds": secs}
@@ -394,7 +395,7 @@ def step_budget(config: RunConfig) -> dict[str, Any]:
     :func:`prepare_contact_time`; its shaking costs events, not steps: its steps are where the
     protocol looks (steps_per_period of them, independent of t_c), ``max_events`` is the
     storm cap over the whole shaking ((transient + periods) × event_cap_per_period) and
-    ``seconds`` adds the shaking at about EVENT_SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs / t_c) per period.
+    ``seconds`` adds the shaking at about EVENT_SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs / t_c)^½ per period.
     """
     b = _budget(config)
     spp = steps_per_period(config)
