@@ -385,7 +385,8 @@ def step_budget(config: RunConfig) -> dict[str, Any]:
     bed is at rest), ``transient`` and ``measurement`` (periods × steps_per_period,
     exact), ``shaking`` (their sum), ``total`` and ``seconds``.
 
-    ``seconds`` is a rough estimate, an upper bound like ``preparation``:
+    ``seconds`` is a rough estimate, an upper bound like ``preparation`` for the soft engine (for the event
+    engine's shaking, see EVENT_SECONDS_PER_PERIOD_GRAIN: not a bound, up to 2.4× over it at N = 10⁴, t_c = 1e-5):
     total × (1.0 µs + 0.0135 µs × N), fitted to the Gear-5 benchmark on this
     project's machine (README "Performance"); another machine may be several times
     faster or slower. Every config that validates has a finite budget of at most
