@@ -313,16 +313,25 @@ def _prep_dir(a):
     return tempfile.TemporaryDirectory()
 
 
+# per mode: the function, and its defaults of periods, transient periods, contact times and accelerations
+MODES = {
+    "agree": (agree, 20, 5, "0.0316,0.01,0.00316,0.001", "2,3"),
+    "speed": (speed, 4, 1, None, None),
+    "phase": (phase, 20, 5, "0.01,0.001", "2"),
+    "scale": (scale, 3, 1, "0.001", "2"),
+}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("what", choices=("agree", "speed", "phase", "scale"))
+    p.add_argument("what", choices=tuple(MODES))
     p.add_argument("--grains", default="100,1000,10000", help="scale: numbers of grains")
     p.add_argument("--periods", type=int, default=None)
     p.add_argument("--transient", type=int, default=None)
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--jobs", type=int, default=2)
-    p.add_argument("--tcs", default="0.0316,0.01,0.00316,0.001", help="agree: contact times [cs]")
-    p.add_argument("--alphas", default="2,3", help="agree: accelerations")
+    p.add_argument("--tcs", default=None, help="agree, phase, scale: contact times [cs] (defaults: MODES)")
+    p.add_argument("--alphas", default=None, help="agree, phase, scale: accelerations (defaults: MODES)")
     p.add_argument("--wall-factor", type=float, default=20.0, help="agree: the side walls' dissipation factor")
     p.add_argument("--tangential-ratio", type=float, default=1.0, help="agree: D_t/D_n (0: no tangential friction)")
     p.add_argument("--wall-tangential-factor", type=float, default=None,
@@ -332,26 +341,12 @@ def main() -> None:
     p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     a = p.parse_args()
-    if a.what == "scale":
-        a.periods = a.periods or 3
-        a.transient = 1 if a.transient is None else a.transient
-        a.tcs = a.tcs if a.tcs != "0.0316,0.01,0.00316,0.001" else "0.001"
-        a.alphas = a.alphas if a.alphas != "2,3" else "2"
-        scale(a)
-    elif a.what == "phase":
-        a.periods = a.periods or 20
-        a.transient = 5 if a.transient is None else a.transient
-        a.tcs = a.tcs if a.tcs != "0.0316,0.01,0.00316,0.001" else "0.01,0.001"
-        a.alphas = a.alphas if a.alphas != "2,3" else "2"
-        phase(a)
-    elif a.what == "agree":
-        a.periods = a.periods or 20
-        a.transient = 5 if a.transient is None else a.transient
-        agree(a)
-    else:
-        a.periods = a.periods or 4
-        a.transient = 1 if a.transient is None else a.transient
-        speed(a)
+    fn, periods, transient, tcs, alphas = MODES[a.what]
+    a.periods = a.periods or periods
+    a.transient = transient if a.transient is None else a.transient
+    a.tcs = a.tcs or tcs
+    a.alphas = a.alphas or alphas
+    fn(a)
 
 
 if __name__ == "__main__":
