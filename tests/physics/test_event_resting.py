@@ -201,3 +201,30 @@ def test_root_tolerance_covers_the_round_off_of_large_coordinates():
     old = sim.P.copy()
     old[ev.P_FTOL] = 1e-13
     assert ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, old)[0] == te  # the storm's cause
+
+
+def test_root_tolerance_covers_the_round_off_of_a_late_clock():
+    """At t = 834.48 cs (period 179 of the README's `vibrobed run --engine event --tc 0.001`), a grain left on the
+    bottom at the lift-off (z − d/2 = 4e-15 mm, vz = 1.4e-14 mm/cs, a = +2e-8) reads, 5e-8 cs later, 1.3e-13 mm
+    below the bottom: the flight's A0 sin(ω t) term carries round-off of ε ω t (ω t ≈ 1125 rad). With the fixed
+    1e-13 mm tolerance that dip was a sign change, bisected back to the start: 10⁸ bottom collisions at one
+    instant. The tolerance now grows as 2 ε A0 ω t, and the grain leaves the bottom."""
+    from vibrobed.container import Container
+    from vibrobed.event_engine import EventSimulation, collision_rules
+    from vibrobed.params import ContactParameters
+
+    sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
+                          container=Container.from_alpha(26.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,
+                          diameter=2.0 * (1 - 1e-4))
+    P = sim.P
+    te = 834.4808649637641
+    w = P[ev.P_OMEGA]
+    st = np.zeros((1, ev.N_ST))
+    st[0, :7] = [16.079177333602548, 0.9999000000000038, -2.2797170664688818e-14, 1.4211325591137162e-14, te,
+                 math.sin(w * te), math.cos(w * te)]
+    assert -1.0 + 1.1 * w * w * math.sin(w * te) > 0.0  # just past the lift-off (a = −g + A0 ω² sin ω t)
+    tb = te + 5.0164788425306676e-08
+    z, _ = ev.flight_z(st, 0, tb, math.sin(w * tb), math.cos(w * tb), P)
+    assert z - P[ev.P_R] < -1e-13  # the round-off dip, deeper than the fixed tolerance
+    t, status = ev.first_root(st, 0, te, P[ev.P_R], 1.0, te + 1.0, P)
+    assert status == 0 and t > te + 1e-3  # no collision at the start

@@ -108,3 +108,12 @@ def test_tc_duration_setting():
     assert RunConfig(engine="event", event_tc_time=1e-5).key() != RunConfig(engine="event").key()
     with pytest.raises(ConfigError, match="^event_tc_time:"):
         RunConfig(engine="event", event_tc_time=-1.0)
+
+
+def test_the_readme_event_run_finishes():
+    """The README's `vibrobed run --engine event --tc 0.001` (the paper's bed, 20 + 180 periods, seed 0): it ran
+    into a storm of 10⁸ bottom collisions at one instant in period 179, where the clock's round-off outgrew the
+    root tolerance (test_event_resting.py has the grain itself). The whole run must finish."""
+    s = run(RunConfig(engine="event", contact_time=0.001)).summary
+    assert s["periods"] == 180 and s["engine"] == "event" and s["events"] > 10**5
+    assert np.isfinite(s["J"]) and 0.5 < s["v0"] < 1.5 and s["h_cm"] > 7.0

@@ -65,6 +65,7 @@ N_ST = 8
 TOUCH = 1e-6
 # relative round-off of a pair's approach rate d·|v| (velocities of size |v| subtracted)
 ROUNDOFF = 1e-14
+EPS = 2.220446049250313e-16  # float64 machine epsilon
 # a flying grain found touching a resting one without approaching it leaves at this × |a| t_c (round-off guard)
 SEPARATE = 1e-9
 MAX_ROOT_ITER = 100_000
@@ -117,6 +118,17 @@ def _safe_step(f, fp, m):
     return 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
 
 
+@njit(cache=True, inline="always")
+def _late_tolerance(ftol, t, P):
+    """The root finders' height tolerance, widened where the clock is late: a flight's A0 sin(ω t) term, taken
+    between two times near t, carries round-off up to 2 ε A0 ω t (each argument ω t is rounded by up to ε ω t):
+    5.5e-13 mm at t = 834 cs in the paper's box, more than the fixed 1e-13 mm. A grain left on the bottom at the
+    lift-off then read as dipping below it and was found there again at the same instant, 10⁸ times. The bound
+    is taken at the end of the search's horizon; a function of t alone (a resumed run repeats it), and below
+    1e-13 mm before t ≈ 147 cs in the paper's box at α = 2."""
+    return max(ftol, 2.0 * EPS * P[P_A] * P[P_OMEGA] * (abs(t) + P[P_HORIZON]))
+
+
 @njit(cache=True)
 def first_root(st, i, t_start, level, sgn, t_max, P):
     """First time t in (t_start, t_max] at which sgn·(z_i(t) − level) reaches 0 from above.
@@ -147,6 +159,7 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
     fp = sgn * vz
     # an approach slower than the round-off of vz is none (a grain left at rest on the level as the bed lifts off)
     vtol = ROUNDOFF * (abs(st[i, 3]) + P[P_G] + P[P_A] * w)
+    ftol = _late_tolerance(ftol, t_start, P)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
@@ -228,6 +241,7 @@ def pair_root(st, i, xj, zj, t_start, t_max, P):
     if f < -P[P_OVERLAP_TOL] and fp < 0.0:
         return -1.0, 0
     vtol = ROUNDOFF * (abs(st[i, 2]) + abs(st[i, 3]) + P[P_G] + P[P_A] * P[P_OMEGA])
+    ftol = _late_tolerance(ftol, t_start, P)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
