@@ -6,6 +6,8 @@
     python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
     python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
         --tcs 0.001 --alphas 2]
+    python benchmarks/bench_event.py long [--periods 180 --transient 20 --seeds 2 --tcs 0.001,0.00001
+        --alphas 1.2,2,3,6 --prep DIR]
     python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
         --prep DIR --figure PNG]
 
@@ -23,6 +25,10 @@ process, so the figures share the machine's state. ``--prep DIR`` keeps the prep
 layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft bed's settling at 0.01 cs and
 its separation into hard disks, timed on its own), and of the shaking per period, collisions per period, events/s
 and µs per collision (O(log N) per event: the heap; the cells keep every search local).
+
+``long``: whole runs of the paper's length (20 + 180 periods, N = 100) on a grid of α, t_c and seeds, each
+reported as finished (its wall time, J, v0) or stopped (the error): late in a run the clock's round-off is
+largest.
 
 ``phase``: where in the period the two engines' beds part. Soft and event runs, with the side walls' tangential
 dashpot as in the paper (D̃_t = wall_factor·D_t) and without it (``wall_tangential_factor = 0``), store 40 frames
@@ -303,6 +309,35 @@ def scale(a) -> None:
                   flush=True)
 
 
+def _long_one(args):
+    import time
+
+    from vibrobed.config import RunConfig
+    from vibrobed.protocol import run
+
+    al, tc, sd, periods, transient, prep = args
+    t0 = time.perf_counter()
+    try:
+        s = run(RunConfig(engine="event", contact_time=tc, alpha=al, seed=sd, periods=periods, transient=transient),
+                prepared_dir=prep).summary
+        return (f"{al:>5g} {tc:>7g} {sd:>4d} {periods:>7d}  finished {time.perf_counter() - t0:>6.1f} s  "
+                f"J {s['J']:.3f}  v0 {s['v0']:.3f}  collisions {s['events']}")
+    except Exception as e:  # noqa: BLE001 -- reported, the grid goes on
+        return f"{al:>5g} {tc:>7g} {sd:>4d} {periods:>7d}  STOPPED: {e}"
+
+
+def long(a) -> None:
+    tcs = tuple(float(x) for x in a.tcs.split(","))
+    alphas = tuple(float(x) for x in a.alphas.split(","))
+    print(f"event engine, whole runs (N = 100, {a.transient} + {a.periods} periods)")
+    print(f"{'alpha':>5} {'t_c':>7} {'seed':>4} {'periods':>7}")
+    with _prep_dir(a) as prep:
+        jobs = [(al, tc, sd, a.periods, a.transient, prep) for al in alphas for tc in tcs for sd in range(a.seeds)]
+        with ProcessPoolExecutor(a.jobs) as pool:
+            for line in pool.map(_long_one, jobs):
+                print(line, flush=True)
+
+
 def _prep_dir(a):
     import contextlib
     from pathlib import Path
@@ -319,6 +354,7 @@ MODES = {
     "speed": (speed, 4, 1, None, None),
     "phase": (phase, 20, 5, "0.01,0.001", "2"),
     "scale": (scale, 3, 1, "0.001", "2"),
+    "long": (long, 180, 20, "0.001,0.00001", "1.2,2,3,6"),
 }
 
 

@@ -119,14 +119,19 @@ def _safe_step(f, fp, m):
 
 
 @njit(cache=True, inline="always")
-def _late_tolerance(ftol, t, P):
+def _late_tolerance(ftol, hmin, t, P):
     """The root finders' height tolerance, widened where the clock is late: a flight's A0 sin(ω t) term, taken
     between two times near t, carries round-off up to 2 ε A0 ω t (each argument ω t is rounded by up to ε ω t):
     5.5e-13 mm at t = 834 cs in the paper's box, more than the fixed 1e-13 mm. A grain left on the bottom at the
     lift-off then read as dipping below it and was found there again at the same instant, 10⁸ times. The bound
     is taken at the end of the search's horizon; a function of t alone (a resumed run repeats it), and below
-    1e-13 mm before t ≈ 147 cs in the paper's box at α = 2."""
-    return max(ftol, 2.0 * EPS * P[P_A] * P[P_OMEGA] * (abs(t) + P[P_HORIZON]))
+    1e-13 mm before t ≈ 147 cs in the paper's box at α = 2. Where it is the larger, the floor of the step is the
+    time in which a graze dips that deep, sqrt(8 tol/M): a grain at rest on the level within that round-off
+    (f, f' both noise) otherwise crawled at 1e-10 cs a step past the iteration cap."""
+    late = 2.0 * EPS * P[P_A] * P[P_OMEGA] * (abs(t) + P[P_HORIZON])
+    if late > ftol:
+        return late, max(hmin, math.sqrt(8.0 * late / P[P_M]))
+    return ftol, hmin
 
 
 @njit(cache=True)
@@ -159,7 +164,7 @@ def first_root(st, i, t_start, level, sgn, t_max, P):
     fp = sgn * vz
     # an approach slower than the round-off of vz is none (a grain left at rest on the level as the bed lifts off)
     vtol = ROUNDOFF * (abs(st[i, 3]) + P[P_G] + P[P_A] * w)
-    ftol = _late_tolerance(ftol, t_start, P)
+    ftol, hmin = _late_tolerance(ftol, hmin, t_start, P)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
@@ -241,7 +246,7 @@ def pair_root(st, i, xj, zj, t_start, t_max, P):
     if f < -P[P_OVERLAP_TOL] and fp < 0.0:
         return -1.0, 0
     vtol = ROUNDOFF * (abs(st[i, 2]) + abs(st[i, 3]) + P[P_G] + P[P_A] * P[P_OMEGA])
-    ftol = _late_tolerance(ftol, t_start, P)
+    ftol, hmin = _late_tolerance(ftol, hmin, t_start, P)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
