@@ -852,44 +852,33 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, P, IP, obs, rep
                 # held: from below, or within |a| t_c² of the bottom or a resting grain below, or wedged (a second
                 # collision at this same instant: a grain squeezed between resting ones, a zero-time cascade)
                 held = pressed and (up > 0.0 or te <= tlast[f_] or supported(f_, s_, -acc * tc * tc, st, cx, cz, head, nxt, P, IP))
-                if slow and not held:
-                    # a slow, unsupported grain against the side or the underside of the resting bed: it
-                    # bounces off it as off a fixed obstacle (the bed is held by its load)
-                    ux = nxv if s_ == i else -nxv  # the normal from s to f
-                    uz = nzv if s_ == i else -nzv
-                    vfn = st[f_, 2] * ux + st[f_, 3] * uz
-                    tfx = st[f_, 2] - vfn * ux
-                    tfz = st[f_, 3] - vfn * uz
-                    # an immovable partner: the reduced mass is m0, as at the bottom (same spring and dashpot)
-                    e_fix = 1.0 if elastic else P[P_EPS_B]
-                    f_fix = 1.0 if elastic else P[P_TAN_B]
-                    vfn2 = -e_fix * vfn if vfn < 0.0 else vfn
-                    if vfn < 0.0:
-                        tfx *= f_fix
-                        tfz *= f_fix
-                    # an approach within round-off (the same contact would be found again at once): leave along
-                    # the normal at least at a speed far below the TC scale
-                    vfn2 = max(vfn2, SEPARATE * (-acc) * tc)
-                    st[f_, 2] = vfn2 * ux + tfx
-                    st[f_, 3] = vfn2 * uz + tfz
-                    tlast[i] = te
-                    tlast[j] = te
-                    count[f_] += 1
-                    report[R_PAIR] += 1
-                    report[R_FIXED] += 1
-                    if elastic:
-                        report[R_ELASTIC] += 1
-                    for g in (f_, s_):
-                        code = predict(g, te, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf, P, IP)
-                        if code:
-                            _fail(report, rtime, code, pops, g, epart[g], te)
-                            return
-                        heap_fix(heap, hpos, evt, g, n)
-                    continue
-                if held and (slow or elastic):
-                    set_rest(st, f_)
-                    n_rest += 1
-                    report[R_REST] += 1
+                fixed = slow and not held
+                if fixed or (held and (slow or elastic)):
+                    if fixed:
+                        # a slow, unsupported grain against the side or the underside of the resting bed: it
+                        # bounces off it as off a fixed obstacle (the bed is held by its load)
+                        ux = nxv if s_ == i else -nxv  # the normal from s to f
+                        uz = nzv if s_ == i else -nzv
+                        vfn = st[f_, 2] * ux + st[f_, 3] * uz
+                        tfx = st[f_, 2] - vfn * ux
+                        tfz = st[f_, 3] - vfn * uz
+                        # an immovable partner: the reduced mass is m0, as at the bottom (same spring and dashpot)
+                        e_fix = 1.0 if elastic else P[P_EPS_B]
+                        f_fix = 1.0 if elastic else P[P_TAN_B]
+                        vfn2 = -e_fix * vfn if vfn < 0.0 else vfn
+                        if vfn < 0.0:
+                            tfx *= f_fix
+                            tfz *= f_fix
+                        # an approach within round-off (the same contact would be found again at once): leave along
+                        # the normal at least at a speed far below the TC scale
+                        vfn2 = max(vfn2, SEPARATE * (-acc) * tc)
+                        st[f_, 2] = vfn2 * ux + tfx
+                        st[f_, 3] = vfn2 * uz + tfz
+                        report[R_FIXED] += 1
+                    else:
+                        set_rest(st, f_)
+                        n_rest += 1
+                        report[R_REST] += 1
                     tlast[i] = te
                     tlast[j] = te
                     count[f_] += 1
