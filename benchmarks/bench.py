@@ -44,7 +44,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import vibrobed  # noqa: E402
 from vibrobed import ContactParameters, Container, Simulation  # noqa: E402
-from vibrobed.state import place_grains, settle  # noqa: E402
+from vibrobed.engines.soft.preparation import place_grains, settle  # noqa: E402
 
 D0, A0, ALPHA, EPS, G = 2.0, 1.1, 2.0, 0.9, 1.0
 

@@ -58,7 +58,7 @@ OBS = ("J", "h_cm", "v0", "sigma")
 
 def one(args):
     from vibrobed.config import RunConfig
-    from vibrobed.protocol import run
+    from vibrobed.runner.protocol import run
 
     engine, tc, alpha, seed, periods, transient, prep, *extra = args
     extra = dict(extra[0]) if extra else {}
@@ -144,7 +144,7 @@ def profile(args):
     """One run's phase profile: (NB, 5) bins of h_cm, V_z, lowest gap, grains at a side wall, external impulse per
     grain; and the external impulse per grain and period while the bed rises off the bottom."""
     from vibrobed.config import RunConfig
-    from vibrobed.protocol import run
+    from vibrobed.runner.protocol import run
 
     engine, tc, alpha, seed, periods, transient, prep, wtf = args
     c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
@@ -269,8 +269,8 @@ def scale(a) -> None:
     import time
 
     from vibrobed.config import RunConfig
-    from vibrobed.event_engine import hard_rest_state
-    from vibrobed.protocol import Runner
+    from vibrobed.engines.event.simulation import hard_rest_state
+    from vibrobed.runner.protocol import Runner
 
     ns = tuple(int(x) for x in a.grains.split(","))
     tcs = tuple(float(x) for x in a.tcs.split(","))
@@ -313,7 +313,7 @@ def _long_one(args):
     import time
 
     from vibrobed.config import RunConfig
-    from vibrobed.protocol import run
+    from vibrobed.runner.protocol import run
 
     al, tc, sd, periods, transient, prep = args
     t0 = time.perf_counter()

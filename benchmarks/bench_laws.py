@@ -137,7 +137,7 @@ def time_lammps_granular(bed, cm, steps: int) -> float:
 
 def settled(cm, seed: int = 1):
     from vibrobed import Container, Simulation  # noqa: PLC0415
-    from vibrobed.state import place_grains, settle  # noqa: PLC0415
+    from vibrobed.engines.soft.preparation import place_grains, settle  # noqa: PLC0415
 
     sim = Simulation(place_grains(100, WIDTH, D0, seed), contact=cm, container=Container(WIDTH), dt=T_C / 50)
     settle(sim, max_time=500)

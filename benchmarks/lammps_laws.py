@@ -69,8 +69,8 @@ from lammps_reference import _new_lammps, lammps_available  # noqa: E402
 import vibrobed  # noqa: E402
 from vibrobed import Container, Simulation  # noqa: E402
 from vibrobed.contact.model import ContactModel  # noqa: E402
-from vibrobed.observables import FluxField  # noqa: E402
-from vibrobed.state import place_grains, settle  # noqa: E402
+from vibrobed.engines.soft.preparation import place_grains, settle  # noqa: E402
+from vibrobed.runner.observables import FluxField  # noqa: E402
 
 D0, A0, ALPHA, EPS, G = 2.0, 1.1, 2.0, 0.9, 1.0
 WIDTH = 13 * D0

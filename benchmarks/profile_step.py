@@ -16,11 +16,11 @@ import numpy as np
 from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engine import REPORT
-from vibrobed.engine.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts, wall_forces
-from vibrobed.engine.fpenv import ftz_enter, ftz_exit
-from vibrobed.engine.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
-from vibrobed.state import place_grains, settle
+from vibrobed.engines.soft.kernels import REPORT
+from vibrobed.engines.soft.kernels.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts, wall_forces
+from vibrobed.engines.soft.kernels.fpenv import ftz_enter, ftz_exit
+from vibrobed.engines.soft.kernels.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
+from vibrobed.engines.soft.preparation import place_grains, settle
 
 REPS = 100_000
 

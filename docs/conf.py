@@ -89,7 +89,7 @@ def write_generated(app) -> None:
     import argparse
     import json
 
-    from vibrobed.cli import build_parser
+    from vibrobed.cli.main import build_parser
 
     out = DOCS / "_generated"
     out.mkdir(exist_ok=True)

@@ -3,7 +3,7 @@ One run
 =======
 
 A bed of 60 disks in a box 10 diameters wide, shaken at α = 2 with the long contact time
-t_c = 0.1 cs, where it convects. The :class:`~vibrobed.results.Result` shows its summary
+t_c = 0.1 cs, where it convects. The :class:`~vibrobed.runner.results.Result` shows its summary
 as a table (this is also what Jupyter shows), and its time series show the bed bouncing
 once per period.
 """

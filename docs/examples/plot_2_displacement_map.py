@@ -13,7 +13,7 @@ paper's Fig. 2 shows for t_c = 0.01 cs.
 import matplotlib.pyplot as plt
 
 import vibrobed
-from vibrobed import plots
+from vibrobed.viz import figures as plots
 
 base = vibrobed.RunConfig(n_grains=60, width=10, alpha=2.0, periods=10, transient=5, seed=0)
 runs = [vibrobed.run(base.replace(contact_time=t_c)) for t_c in (0.2, 0.02)]

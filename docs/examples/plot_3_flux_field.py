@@ -12,7 +12,7 @@ dissipation is 20 times stronger, and up in the middle — the two rolls of the 
 import matplotlib.pyplot as plt
 
 import vibrobed
-from vibrobed import plots
+from vibrobed.viz import figures as plots
 
 cfg = vibrobed.RunConfig(n_grains=60, width=10, contact_time=0.2, alpha=2.0, periods=30, transient=5)
 runs = [vibrobed.run(cfg.replace(seed=s)) for s in range(3)]

@@ -2,8 +2,8 @@
 The shaken bed, animated
 ========================
 
-A run with ``trajectory_every=1`` stores 20 frames per period. :func:`vibrobed.trajectory.animate`
-writes them as a GIF (or an MP4 with ffmpeg); :func:`vibrobed.trajectory.draw_frame` draws one
+A run with ``trajectory_every=1`` stores 20 frames per period. :func:`vibrobed.viz.trajectory.animate`
+writes them as a GIF (or an MP4 with ffmpeg); :func:`vibrobed.viz.trajectory.draw_frame` draws one
 frame on given axes. In the laboratory frame the box moves with z0(t) = A0 sin ωt; the disks
 are coloured by their layer in the first frame, so the mixing shows.
 """
@@ -11,7 +11,7 @@ are coloured by their layer in the first frame, so the mixing shows.
 import matplotlib.pyplot as plt
 
 import vibrobed
-from vibrobed import trajectory
+from vibrobed.viz import trajectory
 
 cfg = vibrobed.RunConfig(n_grains=40, width=8, contact_time=0.2, alpha=2.0, periods=4, transient=2,
                          trajectory_every=1)

@@ -12,15 +12,17 @@ Typical use::
     print(result["J"], result["sigma"])
 """
 
-__version__ = "0.2.0"
+from vibrobed import _compat
+from vibrobed._version import __version__
 
-from .config import ConfigError, RunConfig, from_mapping, read_toml  # noqa: E402
-from .container import Container  # noqa: E402
-from .observables import FluxField, detachment_ratio  # noqa: E402
-from .params import ContactParameters  # noqa: E402
-from .protocol import run  # noqa: E402
-from .results import Result  # noqa: E402
-from .simulation import Simulation, SimulationError  # noqa: E402
+_compat.install()  # the import paths of vibrobed 0.2, for one release
+from vibrobed.config import ConfigError, RunConfig, from_mapping, read_toml  # noqa: E402
+from vibrobed.contact.params import ContactParameters  # noqa: E402
+from vibrobed.container import Container  # noqa: E402
+from vibrobed.engines.soft.simulation import Simulation, SimulationError  # noqa: E402
+from vibrobed.runner.observables import FluxField, detachment_ratio  # noqa: E402
+from vibrobed.runner.protocol import run  # noqa: E402
+from vibrobed.runner.results import Result  # noqa: E402
 
 __all__ = [
     "ConfigError",

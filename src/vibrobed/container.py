@@ -54,3 +54,8 @@ class Container:
     def velocity(self, t):
         """Container velocity in the lab frame [mm/cs]."""
         return self.amplitude * self.omega * math.cos(self.omega * t)
+
+
+def max_grains_in_box(width: float, diameter: float) -> int:
+    """Most grains that fit side by side in one layer: floor(L / d0) (a wider bed has no lid limit)."""
+    return int(math.floor(width / diameter + 1e-12))

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from vibrobed.cli import main
+from vibrobed.cli.main import main
 
 JSON_KEYS = {
     "J", "sigma", "h_cm", "h_cm0", "v0", "alpha", "omega", "t_c", "eps", "K_over_m0", "D_n", "t_c_wall",
@@ -119,7 +119,7 @@ class _Started(Exception):
 
 
 def test_a_large_run_warns_with_its_steps_and_wall_time_even_when_quiet(tmp_path, capsys, monkeypatch):
-    from vibrobed import protocol
+    from vibrobed.runner import protocol
 
     def started(config, **kw):
         raise _Started(config)

@@ -7,9 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from vibrobed.cli import main
+from vibrobed.cli.main import main
 from vibrobed.config import ConfigError
-from vibrobed.sweep import SweepSpec, load_sweep, read_grid_file, run_sweep
+from vibrobed.study.sweep import SweepSpec, load_sweep, read_grid_file, run_sweep
 
 TINY = {"n_grains": 20, "width": 5.0, "periods": 3, "transient": 1, "displacement_periods": 3}
 
@@ -154,7 +154,7 @@ def test_sweep_cli_exit_1_and_lists_a_failed_point(tmp_path, capsys):
 
 
 def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
-    from vibrobed import report
+    from vibrobed.reproduction import report
 
     real = report.reproduce
 

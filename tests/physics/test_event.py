@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engine import event as ev
-from vibrobed.event_engine import CollisionRules, EventError, EventSimulation, collision_rules, hard_rest_state
-from vibrobed.params import ContactParameters
+from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event.simulation import CollisionRules, EventError, EventSimulation, collision_rules, hard_rest_state
 
 PAPER = ContactParameters.from_restitution(0.9, 0.01, 20.0)
 
@@ -213,7 +213,7 @@ def test_bottom_root_finder_grazing(depth):
 def test_overlap_and_storm_are_named_errors():
     """An approaching overlapping pair stops the run with the grains and time; the event cap stops a grain
     rattling in a narrow box (each an EventError, a SimulationError: CLI exit 3)."""
-    from vibrobed.simulation import SimulationError
+    from vibrobed.engines.soft.simulation import SimulationError
 
     sim = _sim([[50.0, 50.0], [51.0, 50.0]], [[1.0, 0.0], [-1.0, 0.0]])
     with pytest.raises(EventError, match="overlap") as e:
@@ -277,7 +277,7 @@ def test_separation_with_cells_is_the_double_loop(case):
     overlaps (1e-4 d0, the cells hold); 'random': grains dropped anywhere, overlaps up to d0; 'coincident': two
     centres on one point; 'far push': grain 0 is pushed 1 mm, out of its cells' reach, onto grain 2 (the rest of
     that sweep then compares every pair, as the double loop does)."""
-    from vibrobed.engine.event_prep import separate_kernel
+    from vibrobed.engines.event.kernels.separate import separate_kernel
 
     rng = np.random.default_rng(7)
     d, width = 2.0 * (1 - 1e-4), 16.0

@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
+from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engine import event as ev
-from vibrobed.event_engine import EventSimulation, collision_rules
-from vibrobed.params import ContactParameters
+from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 
 TC = 0.01
 PAPER = ContactParameters.from_restitution(0.9, TC, 20.0)
@@ -181,9 +181,9 @@ def test_root_tolerance_covers_the_round_off_of_large_coordinates():
     a step later. With the fixed 1e-13 mm tolerance the root finder took that for a contact at the start, over and
     over (a storm of 10⁸ events at the same instant, found by bench_event.py scale); the tolerance is now 8 ulp of
     the box's size (4.6e-12 mm here), and the root finder sees no contact within the next cs."""
+    from vibrobed.contact.params import ContactParameters
     from vibrobed.container import Container
-    from vibrobed.event_engine import EventSimulation, collision_rules
-    from vibrobed.params import ContactParameters
+    from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 
     sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
                           container=Container.from_alpha(2600.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,
@@ -209,9 +209,9 @@ def test_root_tolerance_covers_the_round_off_of_a_late_clock():
     below the bottom: the flight's A0 sin(ω t) term carries round-off of ε ω t (ω t ≈ 1125 rad). With the fixed
     1e-13 mm tolerance that dip was a sign change, bisected back to the start: 10⁸ bottom collisions at one
     instant. The tolerance now grows as 2 ε A0 ω t, and the grain leaves the bottom."""
+    from vibrobed.contact.params import ContactParameters
     from vibrobed.container import Container
-    from vibrobed.event_engine import EventSimulation, collision_rules
-    from vibrobed.params import ContactParameters
+    from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 
     sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
                           container=Container.from_alpha(26.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.state import place_grains, settle
+from vibrobed.engines.soft.preparation import place_grains, settle
 
 ELASTIC = ContactParameters(spring_per_mass=ContactParameters.from_restitution(0.9, 0.01).spring_per_mass,
                             normal_dissipation=0.0, tangential_dissipation=0.0)

@@ -1,6 +1,6 @@
 """Every contact law through the engine, against its known two-body results (SPEC §11).
 
-Measured with :func:`vibrobed.collide.collide` (dt = t_c/1000, start and end of the
+Measured with :func:`vibrobed.study.collide.collide` (dt = t_c/1000, start and end of the
 contact interpolated). Tolerances, and why:
 
 * t_c and ε: 1e-3 relative, the precision ``collide`` promises. Interpolating the
@@ -26,8 +26,8 @@ import numpy as np
 import pytest
 
 from vibrobed import Container, Simulation
-from vibrobed.collide import collide
 from vibrobed.contact.model import ContactModel
+from vibrobed.study.collide import collide
 
 LAWS = ["linear", "hertz", "walton_braun"]
 

@@ -15,14 +15,14 @@ import math
 import pytest
 
 from vibrobed import ConfigError, RunConfig
-from vibrobed.collide import collide
 from vibrobed.config import keyed
 from vibrobed.contact.model import ContactModel
+from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engine import event as ev
-from vibrobed.event_engine import EventSimulation, collision_rules
-from vibrobed.params import ContactParameters
-from vibrobed.protocol import Runner, preparation_key
+from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event.simulation import EventSimulation, collision_rules
+from vibrobed.runner.protocol import Runner, preparation_key
+from vibrobed.study.collide import collide
 
 
 @pytest.mark.parametrize("factor", [0.0, 1.0, 5.0, None])

@@ -59,7 +59,7 @@ def test_excessive_overlap():
 
 
 def test_a_run_that_blows_up_reports_and_writes_no_result(tmp_path, capsys):
-    from vibrobed.cli import main
+    from vibrobed.cli.main import main
 
     out = tmp_path / "o"
     code = main(["run", "--tc", "0.1", "--grains", "20", "--width", "5", "--periods", "2", "--transient", "0",

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from vibrobed.config import ConfigError, RunConfig, step_budget
-from vibrobed.engine import event as ev
-from vibrobed.protocol import Runner, run
+from vibrobed.engines.event.kernels import events as ev
+from vibrobed.runner.protocol import Runner, run
 
 FAST = dict(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
             compaction_taps=2)
@@ -59,7 +59,7 @@ def test_resume_is_bit_identical(tmp_path):
 
 def test_cli_event_run(tmp_path, capsys):
     """``vibrobed run --engine event --tc 0.001 --periods 5`` (smaller bed) writes a result with the event keys."""
-    from vibrobed.cli import main
+    from vibrobed.cli.main import main
 
     out = tmp_path / "run"
     args = ["run", "--engine", "event", "--tc", "0.001", "--periods", "5", "--transient", "1", "--grains", "30",

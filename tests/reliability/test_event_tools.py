@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import vibrobed
-from vibrobed.results import Result
-from vibrobed.sweep import SweepSpec, run_sweep
+from vibrobed.runner.results import Result
+from vibrobed.study.sweep import SweepSpec, run_sweep
 
 BASE = dict(engine="event", n_grains=20, width=5.0, contact_time=0.001, periods=3, transient=1, series_per_period=4,
             settle_time=50.0, compaction_taps=2)
@@ -34,7 +34,7 @@ def test_event_run_exports_and_animates_its_trajectory(tmp_path):
     per stored frame."""
     ase_io = pytest.importorskip("ase.io")
     Image = pytest.importorskip("PIL.Image")
-    from vibrobed.trajectory import animate, export_extxyz
+    from vibrobed.viz.trajectory import animate, export_extxyz
 
     r = vibrobed.run(vibrobed.RunConfig(**{**BASE, "alpha": 2.0, "trajectory_every": 2}))
     r.save(tmp_path / "run")

@@ -8,7 +8,7 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from vibrobed.cli import FLAG_OF, main
+from vibrobed.cli.main import FLAG_OF, main
 from vibrobed.config import FIELDS
 
 NUMERIC = [n for n, f in FIELDS.items() if f.type in ("int", "float")]
@@ -125,7 +125,7 @@ scales = st.fixed_dictionaries(
 @given(values=scales)
 def test_any_scale_is_refused_in_one_line_or_has_a_finite_budget(values):
     from vibrobed.config import ConfigError, RunConfig, step_budget, warnings_for
-    from vibrobed.protocol import Runner
+    from vibrobed.runner.protocol import Runner
 
     try:
         cfg = RunConfig(**values)
@@ -151,7 +151,7 @@ class _Started(Exception):
 @SETTINGS
 @given(values=scales)
 def test_any_scale_on_the_command_line_exits_2_in_one_line_or_starts(tmp_path, capsys, monkeypatch, values):
-    from vibrobed import protocol
+    from vibrobed.runner import protocol
 
     def started(config, **kw):
         raise _Started

@@ -20,8 +20,8 @@ from vibrobed.config import (
     steps_per_period,
     warnings_for,
 )
-from vibrobed.protocol import Runner
-from vibrobed.sweep import SweepSpec, run_sweep
+from vibrobed.runner.protocol import Runner
+from vibrobed.study.sweep import SweepSpec, run_sweep
 
 PERIOD_FIELDS = "alpha, amplitude, gravity, contact_time, dt_fraction:"
 TINY = dict(n_grains=20, width=5.0, contact_time=0.1, periods=2, transient=1, series_per_period=4)
@@ -118,7 +118,7 @@ def test_max_steps_does_not_change_run_keys_or_results():
     assert RunConfig().key() == RunConfig(max_steps=10**17).key()
     assert RunConfig(contact_time=0.1).key() != RunConfig().key()
     # the stored reproduction was computed before max_steps existed: its run keys still match
-    from vibrobed.experiments import experiment
+    from vibrobed.study.experiments import experiment
 
     paper = Path(__file__).parents[2] / "docs" / "paper" / "fig4" / "sweep.nc"
     if not paper.exists():
@@ -177,7 +177,7 @@ def test_a_sweep_checks_every_point_before_writing_anything(tmp_path):
 
 
 def test_reproduce_checks_every_point_before_writing_anything(tmp_path):
-    from vibrobed.report import reproduce
+    from vibrobed.reproduction.report import reproduce
 
     good = SweepSpec("fig3", TINY, {"contact_time": [0.1]}, (0,))
     long = SweepSpec("fig4", TINY, {"contact_time": [0.1, 1e-9]}, (0,))

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from vibrobed.sweep import SweepSpec, load_sweep, run_sweep
+from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
 
 BASE = dict(n_grains=20, width=5.0, contact_time=0.1, periods=3, transient=1, series_per_period=4)
 SPEC = SweepSpec("safety", BASE, {"alpha": [1.0, 1.5, 2.0, 2.5]}, (0, 1))
@@ -43,7 +43,7 @@ def test_dask_local_cluster_gives_identical_results(reference, tmp_path):
 
 def test_killed_sweep_resumes_and_matches(reference, tmp_path):
     script = textwrap.dedent(f"""
-        from vibrobed.sweep import SweepSpec, run_sweep
+        from vibrobed.study.sweep import SweepSpec, run_sweep
         spec = SweepSpec("safety", {BASE!r}, {{"alpha": [1.0, 1.5, 2.0, 2.5]}}, (0, 1))
         run_sweep(spec, {str(tmp_path)!r}, workers=1, progress=False)
     """)

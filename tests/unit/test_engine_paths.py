@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engine import fpenv
-from vibrobed.engine.forces import collect_contacts, wall_candidates, wall_forces
-from vibrobed.state import place_grains, settle
+from vibrobed.engines.soft.kernels import fpenv
+from vibrobed.engines.soft.kernels.forces import collect_contacts, wall_candidates, wall_forces
+from vibrobed.engines.soft.preparation import place_grains, settle
 
 P = ContactParameters.from_restitution(0.9, 0.01)
 WIDTH = 26.0

@@ -5,8 +5,8 @@ import json
 import pytest
 
 from vibrobed.config import ConfigError
-from vibrobed.settle import add_seeds, feeds
-from vibrobed.sweep import SweepSpec, gather, load_spec, point_label, write_spec
+from vibrobed.reproduction.adaptive import add_seeds, feeds
+from vibrobed.study.sweep import SweepSpec, gather, load_spec, point_label, write_spec
 
 BASE = dict(n_grains=20, width=5.0, periods=2, transient=1)
 

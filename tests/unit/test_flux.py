@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vibrobed.observables import FluxField, NotComputedError, detachment_ratio
+from vibrobed.runner.observables import FluxField, NotComputedError, detachment_ratio
 
 
 def test_hand_made_trajectory():

@@ -5,9 +5,9 @@ import numpy as np
 
 from vibrobed import Container, Simulation
 from vibrobed.contact.model import ContactModel
-from vibrobed.engine import new_lists
-from vibrobed.engine.generic import carry_history, save_history
-from vibrobed.state import place_grains, settle
+from vibrobed.engines.soft.kernels import new_lists
+from vibrobed.engines.soft.kernels.generic import carry_history, save_history
+from vibrobed.engines.soft.preparation import place_grains, settle
 
 WIDTH = 26.0
 

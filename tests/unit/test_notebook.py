@@ -7,7 +7,7 @@ import pytest
 from scipy import stats as sps
 
 import vibrobed
-from vibrobed import stats
+from vibrobed.analysis import stats
 from vibrobed.config import RunConfig
 
 TINY = dict(n_grains=20, width=5.0, contact_time=0.1, periods=3, transient=1, displacement_periods=3)

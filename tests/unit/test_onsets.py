@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from vibrobed.onsets import bisection_alpha, crossing, onset_of
+from vibrobed.analysis.onsets import bisection_alpha, crossing, onset_of
 
 ALPHAS = np.array([0.5, 1.0, 1.5, 2.0, 2.5, 3.0])
 
@@ -69,7 +69,7 @@ def test_report_section_from_the_committed_fig1_sweep(tmp_path):
     import shutil
     from pathlib import Path
 
-    from vibrobed.report import _onset_blocks
+    from vibrobed.reproduction.report import _onset_blocks
 
     src = Path(__file__).resolve().parents[2] / "docs" / "paper" / "fig1"
     (tmp_path / "fig1").mkdir()

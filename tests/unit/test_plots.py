@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from vibrobed import plots
-from vibrobed.report import tiny_specs
-from vibrobed.results import Result
-from vibrobed.sweep import SweepSpec, load_sweep, run_sweep
+from vibrobed.reproduction.report import tiny_specs
+from vibrobed.runner.results import Result
+from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
+from vibrobed.viz import figures as plots
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -186,7 +186,7 @@ def test_every_figure_draws_on_the_axes_it_is_given(tiny):
 
 
 def test_sweep_summary_table_is_the_seed_mean_and_standard_error(tiny):
-    from vibrobed.sweep import summary_table
+    from vibrobed.study.sweep import summary_table
 
     ds = load_sweep(tiny / "walls")
     table = summary_table(ds, ("J", "sigma"))

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from vibrobed import report
-from vibrobed.report import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
-from vibrobed.stats import Stat
+from vibrobed.analysis.stats import Stat
+from vibrobed.reproduction import report
+from vibrobed.reproduction.report import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
 
 SEEDS = [0, 1, 2]
 FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
@@ -219,7 +219,7 @@ def test_report_states_run_time_machine_and_parameters(tiny_report):
     assert "wall time of the whole reproduction" in md and meta["machine"]["platform"] in md
     assert "Parameters: tiny (test)" in md and "n_grains = 20" in md
     # the mean ± s.e. in the claim 3 table are those of the fig4 sweep
-    from vibrobed.sweep import load_sweep
+    from vibrobed.study.sweep import load_sweep
 
     J = load_sweep(out / "fig4")["J"].sel(contact_time=0.222).values
     assert f"| 0.222 | {J.mean():.3g} ± {J.std(ddof=1) / math.sqrt(3):.2g} | 3 |" in md
@@ -252,7 +252,7 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
     out, path = tiny_report
     md = path.read_text()
     assert "## Beyond the paper: other contact laws" in md
-    from vibrobed.experiments import MODELS
+    from vibrobed.study.experiments import MODELS
 
     for label in MODELS:  # the tiny reproduction ran every model: a verdict each, no "not yet run"
         row = next(line for line in md.splitlines() if line.startswith(f"| {label} |"))
@@ -265,8 +265,8 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
 
 
 def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_path):
-    from vibrobed.experiments import PREPARATIONS
-    from vibrobed.sweep import SweepSpec, run_sweep
+    from vibrobed.study.experiments import PREPARATIONS
+    from vibrobed.study.sweep import SweepSpec, run_sweep
 
     rows = next(b for b in report.preparation_blocks(tmp_path) if b[0] == "table")[2]
     assert [r[0] for r in rows] == ["2", "3", "5"] and all("not yet run" in r for r in rows)

@@ -8,7 +8,7 @@ import pytest
 
 import vibrobed
 from vibrobed import Result, RunConfig
-from vibrobed.protocol import steps_per_period
+from vibrobed.runner.protocol import steps_per_period
 
 TINY = dict(n_grains=30, width=6.0, contact_time=0.1, periods=4, transient=1, series_per_period=4)
 

@@ -11,7 +11,7 @@ procedure (the fixed margin k = 2 at every look) is shown to fail the same test.
 import numpy as np
 import pytest
 
-from vibrobed.sequential import boundary, decide, looks, nominal_rate, z_statistic
+from vibrobed.analysis.sequential import boundary, decide, looks, nominal_rate, z_statistic
 
 LOOKS = looks(12)
 
@@ -70,7 +70,7 @@ def test_margins_widen_with_the_number_of_looks_and_narrow_with_seeds():
 def test_threshold_comparisons_keep_their_rate_with_their_own_margins():
     # a point against an exact threshold is a one-sample test (n − 1 degrees of freedom): its own boundary
     # keeps 1 − Φ(2) over the four looks, while the two-point margins would let it through far more often
-    from vibrobed.sequential import one_sample_z
+    from vibrobed.analysis.sequential import one_sample_z
 
     k, n_studies = 2.0, 20_000
     alpha = nominal_rate(k)

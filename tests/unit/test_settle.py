@@ -4,9 +4,9 @@ import json
 
 import pytest
 
-from vibrobed import report
-from vibrobed.cli import main
-from vibrobed.sequential import boundary, looks
+from vibrobed.analysis.sequential import boundary, looks
+from vibrobed.cli.main import main
+from vibrobed.reproduction import report
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +36,7 @@ def test_every_claim_is_decided_or_said_undecided_with_its_seeds(settled):
 
 def test_only_the_points_of_open_parts_get_more_seeds(settled):
     out, st, _ = settled
-    from vibrobed.settle import CLAIM_SWEEPS, feeds
+    from vibrobed.reproduction.adaptive import CLAIM_SWEEPS, feeds
 
     first = st["rounds"][0]
     open_parts = {int(c): ps for c, ps in first["open_parts"].items()}
@@ -62,8 +62,8 @@ def test_a_decided_part_keeps_its_verdict(settled):
 
 def test_onsets_are_bisected_with_each_rows_seeds(settled):
     out, st, _ = settled
-    from vibrobed.settle import REFINE, merged_fig1
-    from vibrobed.sweep import load_sweep
+    from vibrobed.reproduction.adaptive import REFINE, merged_fig1
+    from vibrobed.study.sweep import load_sweep
 
     bis = st.get("bisection") or json.loads((out / "reproduce.json").read_text())["settle"]["bisection"]
     if not bis:
@@ -101,7 +101,7 @@ def test_max_seeds_needs_settle_and_a_number(capsys, tmp_path):
     (report.REPRODUCED, report.AMBIGUOUS, report.AMBIGUOUS, False),
 ])
 def test_an_early_verdict_stands_only_where_the_margin_established_it(verdict, at_last, without, stands):
-    from vibrobed.settle import established
+    from vibrobed.reproduction.adaptive import established
 
     assert established(verdict, at_last, without) is stands
 
@@ -109,7 +109,7 @@ def test_an_early_verdict_stands_only_where_the_margin_established_it(verdict, a
 def test_realistic_onset_order_by_intervals():
     import math
 
-    from vibrobed.onsets import Onset
+    from vibrobed.analysis.onsets import Onset
 
     def o(lo, hi):
         return Onset(None if math.isinf(lo) else (lo + hi) / 2, lo, hi, 3, 0.0)

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import vibrobed
-from vibrobed.cli import main
-from vibrobed.results import Result
-from vibrobed.trajectory import TrajectoryError, animate, export_extxyz, export_lammps_dump, snapshot
+from vibrobed.cli.main import main
+from vibrobed.runner.results import Result
+from vibrobed.viz.trajectory import TrajectoryError, animate, export_extxyz, export_lammps_dump, snapshot
 
 ase_io = pytest.importorskip("ase.io")
 Image = pytest.importorskip("PIL.Image")
@@ -242,7 +242,7 @@ def test_draw_frame_draws_on_the_given_axes(ds):
     from matplotlib.collections import EllipseCollection
     from matplotlib.figure import Figure
 
-    from vibrobed.trajectory import draw_frame
+    from vibrobed.viz.trajectory import draw_frame
 
     fig = Figure()
     left, right = fig.subplots(1, 2)

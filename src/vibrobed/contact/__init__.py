@@ -7,6 +7,6 @@ kernels need from (ε, t_c). Importing this package loads no compiled code; the 
 modules do (numba).
 """
 
-from .registry import LAW_NAMES, law_id
+from vibrobed.contact.registry import LAW_NAMES, law_id
 
 __all__ = ["LAW_NAMES", "law_id"]

@@ -26,7 +26,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-from .._jit import njit
+from vibrobed._jit import njit
 
 NAME = "hertz"
 HISTORY = False

@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import math
 
-from .._jit import njit
-from ..params import oscillator_contact
+from vibrobed._jit import njit
+from vibrobed.contact.params import oscillator_contact
 
 NAME = "linear"
 HISTORY = False

@@ -13,7 +13,7 @@ import importlib
 import math
 from dataclasses import dataclass
 
-from .registry import LAW_NAMES, law_id
+from vibrobed.contact.registry import LAW_NAMES, law_id
 
 DEFAULT_TANGENTIAL_STIFFNESS_RATIO = 2.0 / 7.0
 

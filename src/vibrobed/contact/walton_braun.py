@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import njit
+from vibrobed._jit import njit
 
 NAME = "walton_braun"
 HISTORY = True

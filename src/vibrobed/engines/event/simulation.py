@@ -1,0 +1,388 @@
+"""The event-driven hard-disk engine (SPEC §12): the t_c → 0 limit of the paper's model.
+
+Hard disks of diameter d0 collide instantaneously with the rules that the linear
+spring–dashpot contact of the soft engine gives in the limit t_c → 0 at fixed ε
+(:func:`collision_rules`); the TC model (Luding & McNamara 1998) makes a collision elastic
+when either partner collided less than t_c ago. The kernels (:mod:`vibrobed.engines.event.kernels.events`)
+fly every grain exactly in the container frame and process events in time order.
+
+:class:`EventSimulation` has the engine interface the protocol uses (``advance``, ``time``,
+``positions``, ``velocities``, ``averages``, ``get_state``/``set_state`` …), like
+:class:`vibrobed.engines.soft.simulation.Simulation`. ``advance(n)`` moves the clock to (step + n)·dt by
+processing every event up to then and flying every grain there; dt only fixes where the
+protocol looks (series, stroboscopic flux), not the accuracy. The time averages ⟨z⟩, ⟨v²⟩,
+``|v_cm|²`` are sampled analytically at ``samples_per_period`` fixed times per period.
+
+Only the paper's model is supported: equal disks, the linear law with the viscous
+tangential dashpot, no rotation (the config refuses other combinations).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from vibrobed.contact.params import ContactParameters
+from vibrobed.container import Container
+from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.soft.simulation import ChunkStats, SimulationError, TimeAverages
+
+DEFAULT_SAMPLES_PER_PERIOD = 2000
+OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error
+ROOT_TOLERANCE = 1e-13  # [mm]: a root is accepted within this gap (or ROUNDOFF_ULPS ulp of the box, if larger)
+ROUNDOFF_ULPS = 8  # a gap computed from coordinates of size s is exact to a few ulp of s (3 in |r_i − r_j| − d)
+ROOT_MIN_STEP = 1e-10  # [cs]: the root finder's smallest step (at tangencies)
+CELL_MARGIN = 1e-6  # [d0]: a grain changes cell this far beyond an edge
+
+
+@dataclass(frozen=True)
+class CollisionRules:
+    """Restitutions of the hard-disk limit (SPEC §12): normal ε and tangential factor per partner.
+
+    A factor multiplies the relative velocity (normal: −ε; tangential: the factor) of the
+    contact point in one collision.
+    """
+
+    pair_normal: float
+    pair_tangential: float
+    bottom_normal: float
+    bottom_tangential: float
+    side_normal: float
+    side_tangential: float
+    pair_time: float  # t_c of the pair (the TC model's duration)
+    bottom_time: float
+    side_time: float
+
+    @classmethod
+    def elastic(cls, contact_time: float = 0.0) -> CollisionRules:
+        """Every collision elastic and frictionless (for conservation tests)."""
+        return cls(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, contact_time, contact_time, contact_time)
+
+
+def collision_rules(p: ContactParameters) -> CollisionRules:
+    """The t_c → 0 limits of the linear contact ``p`` (SPEC §12), derived, not typed in.
+
+    During a linear contact the normal and tangential motions decouple. Normal: the damped
+    oscillator of Eqs. 4–6 gives (t_c, ε) per partner (:mod:`vibrobed.contact.params`). Tangential:
+    the relative tangential velocity obeys m_red v̇_t = −D_t m0 v_t, so it decays as
+    exp(−(m0/m_red) D_t t) over the contact: exp(−2 D_t t_c) for a pair (m_red = m0/2),
+    exp(−D_t t_c,b) at the bottom and exp(−D̃_t t_c,w) at a side wall (m_red = m0,
+    D̃_t = wall_factor · D_t, or wall_tangential_factor · D_t). An overdamped wall (t_c = ∞) stops the normal motion (ε = 0)
+    and the tangential one too.
+    """
+    t_p, e_p = p.pair_contact()
+    t_b, e_b = p.bottom_contact()
+    t_w, e_w = p.side_wall_contact()
+    dt = p.tangential_dissipation
+    dt_side = p.side_tangential_factor * dt
+    return CollisionRules(
+        pair_normal=e_p, pair_tangential=math.exp(-2.0 * dt * t_p),
+        bottom_normal=e_b, bottom_tangential=math.exp(-dt * t_b) if math.isfinite(t_b) else 0.0,
+        side_normal=e_w, side_tangential=math.exp(-dt_side * t_w) if math.isfinite(t_w) else 0.0,
+        pair_time=t_p, bottom_time=t_b, side_time=t_w,
+    )
+
+
+class EventSimulation(TimeAverages):
+    """Hard disks in a (possibly shaken) box, advanced event by event.
+
+    Parameters
+    ----------
+    positions, velocities : (N, 2) [mm], [mm/cs], container frame; no two grains closer than
+        d0 and no grain closer than d0/2 to a wall (see :func:`separate` for a soft bed).
+    rules : :class:`CollisionRules`, or :class:`~vibrobed.contact.params.ContactParameters` to derive them.
+    tc_time : duration of the TC model [cs] (default: the rules' pair contact time; 0 = off).
+    container, dt, diameter, gravity, step : as :class:`vibrobed.engines.soft.simulation.Simulation`.
+    samples_per_period : samples of the time averages per vibration period (a still box:
+        per ``dt``); independent of t_c.
+    max_events_per_period : the event-storm cap (per vibration period; a still box: per cs).
+    """
+
+    engine = "event"
+    rotation = False
+    integrator = "event"
+
+    def __init__(self, positions, velocities=None, *, rules: CollisionRules | ContactParameters,
+                 container: Container, dt: float, diameter: float = 2.0, gravity: float = 1.0,
+                 tc_time: float | None = None, samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
+                 max_events_per_period: float = 1e8, step: int = 0, height_hint: float | None = None,
+                 resting: bool = True):
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
+            raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
+        vel = np.zeros_like(pos) if velocities is None else np.asarray(velocities, dtype=np.float64)
+        if vel.shape != pos.shape or not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel))):
+            raise ValueError("velocities must match positions, and both be finite")
+        if not dt > 0:
+            raise ValueError("dt must be > 0")
+        self.rules = collision_rules(rules) if isinstance(rules, ContactParameters) else rules
+        self.tc_time = self.rules.pair_time if tc_time is None else float(tc_time)
+        self.n = pos.shape[0]
+        self.diameter = float(diameter)
+        self.gravity = float(gravity)
+        self.dt = float(dt)
+        self.step = int(step)
+        self.samples_per_period = int(samples_per_period)
+        self.max_events_per_period = float(max_events_per_period)
+        self.resting = bool(resting)
+        self.radii = np.full(self.n, 0.5 * self.diameter)
+        self.masses = np.ones(self.n)
+        self.max_diameter = self.diameter
+        self.container = container
+        width = float(container.width)
+        self.cell_margin = CELL_MARGIN * self.diameter
+        self.nx = max(1, int(width / (self.diameter + 4.0 * self.cell_margin)))
+        top = max(float(pos[:, 1].max()), self.diameter) if height_hint is None else float(height_hint)
+        self.nz = max(1, int(2.0 * top / self.diameter) + 2)
+        self.st = np.zeros((self.n, ev.N_ST))
+        self.tlast = np.full(self.n, -np.inf)
+        self.count = np.zeros(self.n, np.int64)
+        self.cx = np.zeros(self.n, np.int64)
+        self.cz = np.zeros(self.n, np.int64)
+        self.obs = np.zeros(4)
+        self.sample_k = np.zeros(1, np.int64)
+        self.totals = np.zeros(6, np.int64)  # events popped, pair, wall, elastic collisions, comings to rest, lift-offs
+        self._report = np.zeros(ev.N_REPORT, np.int64)
+        self._rtime = np.zeros(1)
+        self._params()
+        self._load(pos, vel)
+        self.last = ChunkStats(0, 0, 0)
+        self.reset_averages()
+
+    # -- set-up ---------------------------------------------------------------------------
+    def _params(self) -> None:
+        c = self.container
+        r = self.rules
+        still = c.still
+        amp = 0.0 if still else float(c.amplitude)
+        omega = 0.0 if still else float(c.omega)
+        period = c.period if not still else 1.0
+        P = np.zeros(ev.N_P)
+        P[ev.P_R] = 0.5 * self.diameter
+        P[ev.P_D] = self.diameter
+        P[ev.P_L] = float(c.width)
+        P[ev.P_G] = self.gravity
+        P[ev.P_A] = amp
+        P[ev.P_OMEGA] = omega
+        P[ev.P_TC] = self.tc_time
+        P[ev.P_EPS], P[ev.P_TAN] = r.pair_normal, r.pair_tangential
+        P[ev.P_EPS_B], P[ev.P_TAN_B] = r.bottom_normal, r.bottom_tangential
+        P[ev.P_EPS_W], P[ev.P_TAN_W] = r.side_normal, r.side_tangential
+        P[ev.P_CW] = float(c.width) / self.nx
+        P[ev.P_CH] = P[ev.P_CW]
+        P[ev.P_M] = max(self.gravity + amp * omega * omega, 1e-300)
+        P[ev.P_OVERLAP_TOL] = OVERLAP_TOLERANCE * self.diameter
+        P[ev.P_SAMPLE_DT] = (period / self.samples_per_period) if not still else self.dt
+        P[ev.P_HORIZON] = period if not still else 10.0
+        # coordinates carry round-off of their size: a box 1300 d0 wide, 4.5e-13 mm (more than ROOT_TOLERANCE), and a
+        # gap computed from them would dip below zero on a separating pair. The size: the width, or twice the bed's
+        # depth N d0²/L (fixed by the set-up, so that a restored state gets the same tolerance).
+        size = max(float(c.width), 2.0 * self.n * self.diameter**2 / float(c.width))
+        P[ev.P_FTOL] = max(ROOT_TOLERANCE, ROUNDOFF_ULPS * np.finfo(np.float64).eps * size)
+        P[ev.P_HMIN] = ROOT_MIN_STEP
+        P[ev.P_CELL_MARGIN] = self.cell_margin
+        P[ev.P_REST] = 1.0 if self.resting else 0.0
+        self.P = P
+        self.IP = np.array([self.nx, self.nz, 0], np.int64)
+        self._events_unit = period
+
+    def _load(self, pos, vel) -> None:
+        t = self.time
+        self.st[:, 0] = pos[:, 0]
+        self.st[:, 1] = pos[:, 1]
+        self.st[:, 2] = vel[:, 0]
+        self.st[:, 3] = vel[:, 1]
+        self.st[:, ev.REST] = 0.0
+        self._set_clock(t)
+        head = np.full(self.nx * self.nz, -1, np.int64)
+        nxt = np.full(self.n, -1, np.int64)
+        prv = np.full(self.n, -1, np.int64)
+        cell = np.zeros(self.n, np.int64)
+        ev.place_in_cells(self.st, self.cx, self.cz, head, nxt, prv, cell, self.P, self.IP)
+
+    def _set_clock(self, t: float) -> None:
+        w = self.P[ev.P_OMEGA]
+        self.st[:, 4] = t
+        self.st[:, 5] = math.sin(w * t)
+        self.st[:, 6] = math.cos(w * t)
+
+    def set_container(self, container: Container, step: int = 0) -> None:
+        """Change the vibration (same width) and restart the clock at ``step``."""
+        if container.width != self.container.width:
+            raise ValueError("the container width cannot change during a simulation")
+        self.container = container
+        self.step = int(step)
+        self._params()
+        self._set_clock(self.time)
+        self.reset_averages()
+
+    def set_dt(self, dt: float) -> None:
+        """Change the protocol's step (where it looks); the step number is kept."""
+        self.dt = float(dt)
+        self._params()
+        self._set_clock(self.time)
+
+    # -- stepping -----------------------------------------------------------------------
+    def advance(self, n_steps: int) -> ChunkStats:
+        """Process every event up to (step + n_steps)·dt and fly every grain there."""
+        if n_steps <= 0:
+            return self.last
+        t0, t1 = self.time, (self.step + int(n_steps)) * self.dt
+        self.IP[ev.IP_MAX_EVENTS] = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
+        rep = self._report
+        rep[:] = 0
+        ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, self.sample_k, self.P, self.IP,
+                      self.obs, rep, self._rtime)
+        self.totals += (rep[ev.R_EVENTS], rep[ev.R_PAIR], rep[ev.R_WALL], rep[ev.R_ELASTIC], rep[ev.R_REST],
+                        rep[ev.R_WAKE])
+        if rep[ev.R_STATUS] != 0:
+            code = int(rep[ev.R_STATUS])
+            i, j = int(rep[ev.R_GRAIN]), int(rep[ev.R_OTHER])
+            t = float(self._rtime[0])
+            x, z, _, _ = ev.flight(self.st, i, t, self.P) if 0 <= i < self.n else (math.nan,) * 4
+            who = f"grain {i}" + (f" (with grain {j})" if j >= 0 else "")
+            raise EventError(code, int(rep[ev.R_EVENTS]), t, i, j,
+                             f"event {int(rep[ev.R_EVENTS])} of this chunk at t = {t:.9g} cs: {who} "
+                             f"{ev.ERROR_TEXT.get(code, code)}; its centre is at x = {x:.6g}, z = {z:.6g} mm")
+        self.step += int(n_steps)
+        self.last = ChunkStats(int(rep[ev.R_PAIR]), int(rep[ev.R_WALL]), 0)
+        return self.last
+
+    def advance_to(self, time: float) -> ChunkStats:
+        return self.advance(int(round(time / self.dt)) - self.step)
+
+    # -- state ------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        return self.step * self.dt
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, 2) positions [mm], container frame (every grain's record is at the clock time)."""
+        return self.st[:, :2].copy()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        return self.st[:, 2:4].copy()
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        return np.zeros(self.n)
+
+    def lab_positions(self) -> np.ndarray:
+        p = self.positions
+        p[:, 1] += self.container.z0(self.time)
+        return p
+
+    def kinetic_energy(self) -> float:
+        v = self.st[:, 2:4]
+        return 0.5 * float(np.sum(v * v))
+
+    def rotational_energy(self) -> float:
+        return 0.0
+
+    def mean_height(self) -> float:
+        return float(np.mean(self.st[:, 1]))
+
+    @property
+    def collisions(self) -> int:
+        """Collisions so far (pairs and walls)."""
+        return int(self.totals[1] + self.totals[2])
+
+    @property
+    def rests(self) -> int:
+        """How many times a grain came to rest (resting contacts)."""
+        return int(self.totals[4])
+
+    @property
+    def resting_now(self) -> int:
+        """Grains at rest on their supports now."""
+        return int(np.count_nonzero(self.st[:, ev.REST]))
+
+    @property
+    def tc_elastic_fraction(self) -> float:
+        """Share of the collisions the TC rule made elastic."""
+        n = self.collisions
+        return float(self.totals[3]) / n if n else math.nan
+
+    def reset_averages(self) -> None:
+        """Restart the averages; the next sample is the first grid time after now."""
+        self.obs[:] = 0.0
+        sdt = self.P[ev.P_SAMPLE_DT]
+        self.sample_k[0] = int(math.floor(self.time / sdt + 1e-9)) + 1
+
+    def get_state(self) -> dict[str, np.ndarray | int | float]:
+        """The whole event state (the queue is rebuilt from it at every ``advance``)."""
+        return {"ev_st": self.st.copy(), "ev_tlast": self.tlast.copy(), "ev_count": self.count.copy(),
+                "ev_cells": np.stack([self.cx, self.cz]), "ev_sample_k": self.sample_k.copy(),
+                "ev_totals": self.totals.copy(), "step": self.step, "dt": self.dt, "obs": self.obs.copy()}
+
+    def set_state(self, state) -> None:
+        st = np.asarray(state["ev_st"], dtype=np.float64)
+        if st.ndim == 2 and st.shape[0] == self.n and st.shape[1] == ev.N_ST - 1:  # written before resting contacts
+            st = np.concatenate([st, np.zeros((self.n, 1))], axis=1)
+        if st.shape != self.st.shape:
+            raise ValueError(f"state has shape {st.shape}, expected {self.st.shape}")
+        self.step = int(state["step"])
+        self.dt = float(state["dt"])
+        self._params()
+        self.st[...] = st
+        self.tlast[...] = np.asarray(state["ev_tlast"], dtype=np.float64)
+        self.count[...] = np.asarray(state["ev_count"], dtype=np.int64)
+        cells = np.asarray(state["ev_cells"], dtype=np.int64)
+        self.cx[...] = cells[0]
+        self.cz[...] = cells[1]
+        self.sample_k[...] = np.asarray(state["ev_sample_k"], dtype=np.int64)
+        tot = np.asarray(state["ev_totals"], dtype=np.int64)
+        self.totals[...] = 0
+        self.totals[: tot.size] = tot
+        self.obs[...] = np.asarray(state["obs"], dtype=np.float64)
+
+
+class EventError(SimulationError):
+    """An event the engine cannot resolve: overlap, negative time, storm, root finder."""
+
+    def __init__(self, code: int, event: int, time: float, grain: int, other: int, detail: str):
+        RuntimeError.__init__(self, f"event-driven run stopped: {detail}")
+        self.code = code
+        self.step = event
+        self.event = event
+        self.time = time
+        self.grain = grain
+        self.other = other
+
+
+def separate(positions, diameter: float, width: float, gap: float = 0.0, max_sweeps: int = 100_000) -> np.ndarray:
+    """Hard-disk positions from a soft bed: push overlapping pairs (and grains in the walls) apart.
+
+    Every pair ends at least ``diameter + gap`` apart (within OVERLAP_TOLERANCE/10) and every centre at least
+    ``diameter/2 + gap/2`` from the bottom and the side walls. The overlaps of a settled soft bed are ~ weight/K (≈ 1e-4 d0 at t_c = 0.01 cs), so
+    the positions move by about that much. Raises ValueError when it does not converge.
+    """
+    pos = np.array(positions, dtype=np.float64)
+    ok = _separate_kernel(pos, float(diameter), float(width), float(gap), 0.1 * OVERLAP_TOLERANCE * diameter,
+                          int(max_sweeps))
+    if not ok:
+        raise ValueError("could not separate the grains into a hard-disk configuration")
+    return pos
+
+
+from vibrobed.engines.event.kernels.separate import separate_kernel as _separate_kernel  # noqa: E402
+
+
+def hard_rest_state(positions, diameter: float, width: float, gap: float) -> np.ndarray:
+    """Hard-disk start from a settled soft bed: :func:`separate` the overlaps, then open a vertical gap.
+
+    Hard disks exactly at rest on each other (zero gap, zero velocity) are the degenerate point of the
+    TC model: under gravity they would collide at zero speed over and over at one instant. So every height
+    above d0/2 is stretched and lifted, z → d0/2 + gap + (z − d0/2)(1 + gap/d0): every grain ends ``gap`` [mm]
+    (the bottom row) to ≈ gap·(row + 1) above its support and falls onto it. With gap = g t_c²/2 (the fall in
+    one t_c, :mod:`vibrobed.runner.protocol`) the first impacts come at ≈ g t_c, the TC model's own speed scale of
+    a resting bed, and the positions move by far less than the soft bed's overlaps did.
+    """
+    pos = separate(positions, diameter, width)
+    r = 0.5 * diameter
+    pos[:, 1] = r + gap + (pos[:, 1] - r) * (1.0 + gap / diameter)
+    return pos

@@ -1,0 +1,269 @@
+"""Results of a run: one xarray Dataset, written as netCDF beside a JSON summary.
+
+``DIR/result.nc`` holds the scalars (as attributes and in ``summary``), the flux
+field J̃ on its cell grid, the displacement map, the rest state, the time series,
+optionally the trajectory, and the full config and version as attributes.
+``DIR/summary.json`` holds the summary alone. Every file is written to a temporary
+name in the same directory and renamed into place, so a killed run never leaves a
+truncated file that reads as a finished result.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RESULT_FILE = "result.nc"
+SUMMARY_FILE = "summary.json"
+
+# the contact model's figures copied to the top level of the summary (None where a law has no such constant;
+# every derived constant of the law is in the summary's "contact" record)
+CONTACT_KEYS = ("t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor", "t_c_wall", "eps_wall", "t_c_side_wall",
+                "eps_side_wall")
+# keys of the summary, in print order (JSON output of ``vibrobed run``)
+SUMMARY_KEYS = (
+    "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
+    "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
+    "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
+    "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
+    "steps_per_s", "engine", "events", "events_per_s", "tc_elastic_fraction", "rest_fraction",
+    "settle_wall_s", "periods", "transient", "seed", "n_grains", "width_mm",
+    "integrator", "flux_frame", "flux_samples_per_period", "contact_law", "friction", "rotation", "diameter_spread",
+    "contact", "wall_time_s", "version",
+)
+
+
+def _num(v: Any, spec: str = ".4g") -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, str):
+        return v
+    return format(v, spec)
+
+
+def _atomic_target(path: Path):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are ordinary files
+    return path, Path(tmp)
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file in the same directory, renamed into place."""
+    path, tmp = _atomic_target(path)
+    try:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """Write ``arrays`` as an ``.npz`` file to ``path`` atomically (temporary file, fsync, rename)."""
+    path, tmp = _atomic_target(path)
+    try:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def atomic_to_netcdf(ds, path: Path) -> None:
+    """Write an xarray Dataset as netCDF to ``path`` atomically (temporary file, rename)."""
+    path, tmp = _atomic_target(path)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
+    return v
+
+
+class Result:
+    """The outcome of one run: ``summary`` (dict) and ``dataset`` (xarray)."""
+
+    def __init__(self, dataset):
+        self.dataset = dataset
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The summary values (the keys of ``vibrobed run --json``), a fresh dict."""
+        return json.loads(self.dataset.attrs["summary"])
+
+    @property
+    def config(self):
+        """The :class:`~vibrobed.config.RunConfig` of the run."""
+        from vibrobed.config import from_mapping
+
+        return from_mapping(json.loads(self.dataset.attrs["config"]))
+
+    def __getitem__(self, key: str) -> Any:
+        return self.summary[key]
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (f"<vibrobed.Result: N = {s['n_grains']}, alpha = {s['alpha']:g}, t_c = {s['t_c']:g} cs, "
+                f"J = {_num(s['J'])}, sigma = {_num(s['sigma'])}>")
+
+    def _repr_html_(self) -> str:
+        """A table of the main values and the settings that differ from the defaults (shown by Jupyter)."""
+        import html
+
+        from vibrobed.config import RunConfig
+
+        s = self.summary
+        rows = [
+            ("convection strength J (Eq. 8)", f"{_num(s['J'])} ± {_num(s['J_block_sem'], '.2g')} cells/sample"),
+            ("detachment ratio σ (Eq. 10)", f"{_num(s['sigma'])} ± {_num(s['sigma_block_sem'], '.2g')} "
+                                            f"(centre-of-mass frame: {_num(s['sigma_cm'])})"),
+            ("centre-of-mass height h_cm", f"{_num(s['h_cm'])} ± {_num(s['h_cm_block_sem'], '.2g')} mm "
+                                           f"(at rest: {_num(s['h_cm0'])} mm)"),
+            ("v0 = sqrt(⟨v²⟩)", f"{_num(s['v0'])} mm/cs"),
+            ("bed compacted by shaking", "yes" if s["compacted"] else "no"),
+            ("pair contact", f"K/m0 = {_num(s['K_over_m0'])} cs⁻², D_n = {_num(s['D_n'])} cs⁻¹, "
+                             f"D_t = {_num(s['D_t'])} cs⁻¹"),
+            ("bottom contact", f"t_c = {_num(s['t_c_wall'])} cs, ε = {_num(s['eps_wall'])}"),
+            ("side-wall contact", f"t_c = {_num(s['t_c_side_wall'])} cs, ε = {_num(s['eps_side_wall'])}"),
+            ("numerics", f"dt = {_num(s['dt'])} cs, {s['steps']} steps, {_num(s['steps_per_s'], '.3g')} steps/s, "
+                         f"wall time {_num(s['wall_time_s'], '.3g')} s"),
+        ]
+        default = RunConfig().to_dict()
+        changed = ", ".join(f"{k} = {v}" for k, v in self.config.to_dict().items() if v != default[k]) or "none"
+        rows.append(("settings that differ from the defaults", changed))
+        body = "".join(f"<tr><th style='text-align:left'>{html.escape(a)}</th><td style='text-align:left'>"
+                       f"{html.escape(b)}</td></tr>" for a, b in rows)
+        head = (f"vibrobed {s['version']} run: N = {s['n_grains']}, L = {s['width_mm']:g} mm, α = {s['alpha']:g}, "
+                f"t_c = {s['t_c']:g} cs, ε = {s['eps']:g}, wall factor {s['wall_factor']:g}, seed {s['seed']}, "
+                f"{s['periods']} periods, {s['integrator']}")
+        return f"<div class='vibrobed-summary'><p><strong>{html.escape(head)}</strong></p><table>{body}</table></div>"
+
+    @classmethod
+    def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
+        """Assemble the Result of a finished run (used by :func:`vibrobed.runner.protocol.run`)."""
+        import xarray as xr
+
+        model = contact.summary(config.dt_fraction)
+        sim = runner.sim
+        summary = dict(scalars)
+        summary.update({k: model.get(k) for k in CONTACT_KEYS})
+        event = getattr(sim, "engine", "soft") == "event"
+        # the event engine: collisions during the shaking (transient included) and the TC rule's share
+        events = sim.collisions if event else None
+        summary.update(
+            engine=config.engine, events=events,
+            events_per_s=(events / runner.shake_seconds if event and runner.shake_seconds > 0 else None),
+            tc_elastic_fraction=sim.tc_elastic_fraction if event else None,
+            rest_fraction=(sim.rests / events if event and events else None),
+        )
+        summary.update(
+            alpha=config.alpha, omega=config.omega, period=runner.shaken.period, amplitude=config.amplitude,
+            contact_law=config.contact_law, friction=config.friction_coefficient, rotation=config.rotation,
+            diameter_spread=config.diameter_spread, contact=model, dt=sim.dt, steps_per_period=runner.nper, steps=runner.shake_steps,
+            steps_per_s=runner.shake_steps / runner.shake_seconds if runner.shake_seconds > 0 else math.nan,
+            settle_wall_s=runner.settle_seconds, periods=config.periods, transient=config.transient,
+            seed=config.seed, n_grains=config.n_grains, width_mm=config.box_width, integrator=config.integrator,
+            flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
+            wall_time_s=math.nan, version=version,
+        )
+        summary = {k: _jsonable(summary[k]) for k in SUMMARY_KEYS}
+        fx, fz = runner.flux.cell_centres()
+        field = runner.flux.field
+        field_mm = runner.flux.field_mm
+        ser = runner.series
+        data = {
+            "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
+            "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
+            "grain_diameter": (("grain",), 2.0 * sim.radii, {"units": "mm", "long_name": "grain diameter"}),
+            "rest_position": (("grain", "component"), runner.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
+            "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
+            "series_kinetic_energy": (("sample",), np.array(ser["kinetic_energy"]), {"units": "m0 mm2/cs2", "long_name": "kinetic energy, container frame"}),
+            "series_contacts": (("sample",), np.array(ser["contacts"], dtype=np.int64), {"long_name": "grain-grain plus grain-wall contacts"}),
+            "series_z0": (("sample",), np.array(ser["z0"]), {"units": "mm", "long_name": "container position z0(t)"}),
+        }
+        if runner.map_start is not None:
+            data["map_start"] = (("grain", "component"), runner.map_start, {"units": "mm", "long_name": "positions at phase 0, start of measurement"})
+        if runner.map_end is not None:
+            data["map_displacement"] = (
+                ("grain", "component"), runner.map_end - runner.map_start,
+                {"units": "mm", "long_name": f"displacement after {config.displacement_periods} periods"},
+            )
+        coords = {
+            "component": ["x", "z"], "cell_x": fx, "cell_z": fz, "sample_time": (("sample",), np.array(ser["t"]), {"units": "cs"}),
+        }
+        if runner.frames["t"]:
+            fr = runner.frames
+            data["traj_position"] = (("frame", "grain", "component"), np.array(fr["positions"]), {"units": "mm", "long_name": "container frame"})
+            data["traj_velocity"] = (("frame", "grain", "component"), np.array(fr["velocities"]), {"units": "mm/cs"})
+            data["traj_z0"] = (("frame",), np.array(fr["z0"]), {"units": "mm"})
+            if "angular_velocities" in fr:
+                data["traj_angular_velocity"] = (("frame", "grain"), np.array(fr["angular_velocities"]),
+                                                 {"units": "rad/cs", "long_name": "counter-clockwise in the x-z plane"})
+            coords["frame_time"] = (("frame",), np.array(fr["t"]), {"units": "cs"})
+        ds = xr.Dataset(data, coords=coords)
+        ds.attrs.update(
+            title="vibrobed run", config=config.to_json(), version=version,
+            summary=json.dumps(summary), cell_size_mm=config.cell_size * config.diameter,
+            flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
+        )
+        return cls(ds)
+
+    def set_wall_time(self, seconds: float) -> None:
+        """Record the run's wall time [s] in the summary."""
+        s = self.summary
+        s["wall_time_s"] = seconds
+        self.dataset.attrs["summary"] = json.dumps(s)
+
+    # -- files --------------------------------------------------------------------
+    def save(self, directory: str | Path) -> Path:
+        """Write ``DIR/result.nc`` and then ``DIR/summary.json`` (which marks a finished run); returns ``DIR``."""
+        d = Path(directory)
+        d.mkdir(parents=True, exist_ok=True)
+        atomic_to_netcdf(self.dataset, d / RESULT_FILE)
+        atomic_write_text(d / SUMMARY_FILE, json.dumps(self.summary, indent=2) + "\n")
+        return d
+
+    @classmethod
+    def load(cls, directory: str | Path) -> Result:
+        """Read the Result stored in a run directory (``FileNotFoundError`` if it holds no finished result)."""
+        import xarray as xr
+
+        p = Path(directory) / RESULT_FILE
+        if not p.exists():
+            raise FileNotFoundError(f"no finished result in {directory} ({RESULT_FILE} missing)")
+        with xr.open_dataset(p, engine="netcdf4") as ds:
+            return cls(ds.load())
+
+
+def is_finished(directory: str | Path) -> bool:
+    """True if ``directory`` holds a complete result (both files, readable summary)."""
+    d = Path(directory)
+    try:
+        json.loads((d / SUMMARY_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    return (d / RESULT_FILE).exists()

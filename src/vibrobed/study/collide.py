@@ -1,0 +1,113 @@
+"""One two-body collision in the real engine: what a parameter set does to an impact.
+
+A grain hits another grain, the bottom or a side wall head-on at normal speed ``speed``
+with a tangential relative speed ``tangential`` (no gravity, no shaking). Measured:
+
+* the contact time, from the first zero of the overlap to the end of the force (the
+  overlap's return to zero; for Walton–Braun its return to the plastic overlap
+  δ0 = δ_max (1 − ε²), where the force ends), each found by linear interpolation between
+  steps (error O(dt²));
+* the normal restitution ε = −v_n(after)/v_n(before) of the centres' relative velocity;
+* ``dvt_over_vn`` = (v_t before − v_t after)/v_n of the centres' relative tangential
+  velocity (> 0 when friction slows the sliding; a sliding impact gives μ (1 + ε)).
+  Velocities are resolved on the axes of the impact (the initial normal and tangent),
+  so an oblique pair impact, whose normal turns by about v_t t_c/d0 during the
+  contact, is measured against a fixed frame;
+* the grains' final angular velocities [rad/cs] (counter-clockwise in the x–z plane).
+
+With dt = t_c/1000 (``dt_fraction``), and dt ≤ 2.5e-4/μ for a contact of damping rate μ
+(a linear dashpot's force jumps to zero at the end of the contact, which costs the
+integrator an error of about 2 μ dt in ε), all are good to about 0.1 % (see the tests).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from vibrobed.contact.model import ContactModel, law_module
+from vibrobed.container import Container
+from vibrobed.engines.soft.simulation import Simulation
+
+PARTNERS = ("grain", "bottom", "side")
+_WHERE = {"grain": "pair", "bottom": "bottom", "side": "side_wall"}
+
+
+def expected(model: ContactModel, partner: str, speed: float) -> tuple[float, float]:
+    """(t_c, ε) of a head-on impact at ``speed`` from the model's own formulas."""
+    mod = law_module(model.law)
+    return mod.contacts(model.constants(), model.wall_factor, speed)[_WHERE[partner]]
+
+
+def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tangential: float = 0.0,
+            dt_fraction: float = 1000.0, diameter: float = 2.0, integrator: str = "gear5") -> dict:
+    """Run one collision; return the measured and expected figures (see the module docstring)."""
+    if partner not in PARTNERS:
+        raise ValueError(f"partner must be one of {', '.join(PARTNERS)}, got {partner!r}")
+    if not (math.isfinite(speed) and speed > 0):
+        raise ValueError("speed: the normal impact speed must be finite and > 0 [mm/cs]")
+    if not math.isfinite(tangential):
+        raise ValueError("tangential: must be finite [mm/cs]")
+    t_exp, eps_exp = expected(model, partner, speed)
+    if not math.isfinite(t_exp):
+        raise ValueError("this contact is overdamped: it never rebounds")
+    mu = -math.log(eps_exp) / t_exp if eps_exp > 0 else 0.0
+    dt = t_exp / dt_fraction
+    if model.law == "linear" and mu > 0:
+        dt = min(dt, 2.5e-4 / mu)
+    d0 = diameter
+    rad = 0.5 * d0
+    gap = 5.0 * speed * dt  # the contact starts about 5 steps in
+    width = 20.0 * d0
+    if partner == "grain":
+        pos = [[9.0 * d0, 5.0 * d0], [9.0 * d0 + d0 + gap, 5.0 * d0]]
+        vel = [[0.5 * speed, 0.5 * tangential], [-0.5 * speed, -0.5 * tangential]]
+    elif partner == "bottom":
+        pos, vel = [[10.0 * d0, rad + gap]], [[tangential, -speed]]
+    else:
+        pos, vel = [[rad + gap, 10.0 * d0]], [[-speed, tangential]]
+    sim = Simulation(pos, vel, contact=model, container=Container(width), dt=dt, diameter=d0, gravity=0.0,
+                     integrator=integrator, skin=0.1 * d0)
+
+    def overlap_and_rates(s: Simulation):
+        p, v = s.positions, s.velocities
+        if partner == "grain":
+            d = p[1] - p[0]
+            w = v[0] - v[1]
+            return d0 - float(np.hypot(*d)), float(w[0]), float(w[1])
+        if partner == "bottom":
+            return rad - p[0, 1], -v[0, 1], v[0, 0]
+        return rad - p[0, 0], -v[0, 0], v[0, 1]
+
+    plastic = 1.0 - eps_exp**2 if model.law == "walton_braun" else 0.0  # δ0/δ_max where the force ends
+    t_prev, d_prev = sim.time, overlap_and_rates(sim)[0]
+    start = end = math.nan
+    d_max = 0.0
+    limit = int(50 * t_exp / dt)
+    for _ in range(limit):
+        sim.advance(1)
+        d, _, _ = overlap_and_rates(sim)
+        t = sim.time
+        if math.isnan(start):
+            if d_prev <= 0.0 < d:
+                start = t_prev + (t - t_prev) * (-d_prev) / (d - d_prev)
+        else:
+            d_max = max(d_max, d)
+            f_prev, f = d_prev - plastic * d_max, d - plastic * d_max
+            if f_prev > 0.0 >= f:
+                end = t_prev + (t - t_prev) * f_prev / (f_prev - f)
+                break
+        t_prev, d_prev = t, d
+    if math.isnan(end):
+        raise RuntimeError("the grains did not separate within 50 expected contact times")
+    # free flight: a few steps let Gear's higher derivatives relax, then the velocities stay put
+    sim.advance(20)
+    _, vn_after, vt_after = overlap_and_rates(sim)
+    return {
+        "partner": partner, "law": model.law, "speed": speed, "tangential": tangential, "dt": dt,
+        "t_c": end - start, "eps": -vn_after / speed, "dvt_over_vn": (tangential - vt_after) / speed,
+        "omega": [float(w) for w in sim.angular_velocities],
+        "t_c_expected": t_exp, "eps_expected": eps_exp,
+        "sliding_limit": None if model.friction is None else model.friction * (1.0 + eps_exp),
+    }

@@ -1,0 +1,84 @@
+"""The paper's experiments (SPEC §8) as named sweeps, in a full and a quick version.
+
+All share the paper's system: N = 100, ε = 0.9, d0 = 2 mm, L = 13 d0, A0 = 1.1 mm,
+g = 1 mm/cs², and ≥ 3 seeds (SPEC §10). The full versions measure 180 periods after
+a 20-period transient; the quick versions are smoke tests (fewer points and periods).
+"""
+
+from __future__ import annotations
+
+from vibrobed.config import ConfigError
+from vibrobed.study.sweep import SweepSpec
+
+FIG1_CONTACT_TIMES = [0.141, 0.1, 0.0316, 0.00316]
+FIG1_ALPHAS = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0]
+FIG2_CONTACT_TIMES = [0.222, 0.1, 0.01]
+FIG3_CONTACT_TIMES = [0.222, 0.1]
+FIG4_CONTACT_TIMES = [0.00316, 0.00562, 0.01, 0.0178, 0.0316, 0.0562, 0.1, 0.178, 0.316]
+WALL_FACTORS = [20.0, 1.0]
+SEEDS = (0, 1, 2)
+
+PAPER = dict(n_grains=100, width=13.0, restitution=0.9, amplitude=1.1, diameter=2.0, gravity=1.0)
+FULL = dict(periods=180, transient=20)
+QUICK = dict(periods=20, transient=5)
+
+NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
+BEYOND = ("models", "preparation", "preparation-onsets")  # beyond the paper (not part of ``reproduce``'s five)
+# t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (SPEC §13). The full
+# Fig. 1 and Fig. 4 sweeps add it to the paper's grid; the claims are judged on the paper's grid
+# alone (their rules name its t_c), and the report gives the realistic point a section of its own.
+REALISTIC_TC = 0.001
+MODELS_CONTACT_TIMES = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
+# The five contact models of the paper's open question (SPEC §11). Friction with rotation uses
+# dt = t_c/200: at t_c/50 the tangential slip at the 20× side walls is not resolved (Hertz with
+# friction and rotation gave J 25 % low against LAMMPS there; see docs/contact-laws.md).
+# How the rest state is made (SPEC §6, §13): the default taps the poured bed (20 periods at
+# α = 2.5) and lets it settle again; a tapped bed of equal disks in a box 13 d0 wide
+# crystallises into hexagonal rows, a poured one keeps defects, and 5 % polydispersity
+# frustrates the crystal.
+PREPARATIONS = {
+    "tapped": {},
+    "poured": {"compaction_taps": 0},
+    "polydisperse w = 0.05": {"diameter_spread": 0.05},
+}
+MODELS = {
+    "linear": {"contact_law": "linear"},
+    "linear+friction+rotation": {"contact_law": "linear", "friction_coefficient": 0.5, "rotation": True,
+                                 "dt_fraction": 200.0},
+    "hertz": {"contact_law": "hertz"},
+    "hertz+friction+rotation": {"contact_law": "hertz", "friction_coefficient": 0.5, "rotation": True,
+                                "dt_fraction": 200.0},
+    "walton_braun": {"contact_law": "walton_braun"},
+}
+
+
+def experiment(name: str, quick: bool = False) -> SweepSpec:
+    """The named experiment's sweep spec (``quick``: a coarse smoke-test version)."""
+    base = {**PAPER, **(QUICK if quick else FULL)}
+    seeds = SEEDS
+    if name == "fig1":
+        alphas = [0.5, 1.0, 2.0, 3.0] if quick else FIG1_ALPHAS
+        tcs = [0.141, 0.0316, 0.00316] if quick else [*FIG1_CONTACT_TIMES, REALISTIC_TC]
+        return SweepSpec("fig1", base, {"contact_time": tcs, "alpha": alphas}, seeds, figure="fig1")
+    if name in ("fig2", "fig3"):
+        tcs = FIG2_CONTACT_TIMES if name == "fig2" else FIG3_CONTACT_TIMES
+        return SweepSpec(name, {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure=name)
+    if name == "fig4":
+        tcs = [0.00316, 0.01, 0.0316, 0.1, 0.316] if quick else MODELS_CONTACT_TIMES
+        return SweepSpec("fig4", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="fig4")
+    if name == "walls":
+        return SweepSpec("walls", {**base, "alpha": 2.0}, {"wall_factor": WALL_FACTORS, "contact_time": FIG3_CONTACT_TIMES},
+                         seeds, figure="walls")
+    if name in ("preparation", "preparation-onsets"):
+        grid = ({"contact_time": [0.00316, 0.0316, 0.1, 0.316] if quick else FIG4_CONTACT_TIMES}
+                if name == "preparation" else
+                {"contact_time": [0.141, 0.00316] if quick else FIG1_CONTACT_TIMES,
+                 "alpha": [0.5, 1.0, 2.0, 3.0] if quick else FIG1_ALPHAS})
+        fixed = {**base, "alpha": 2.0} if name == "preparation" else base
+        return SweepSpec(name, fixed, grid, seeds, figure="" if name == "preparation-onsets" else "models",
+                         variants=PREPARATIONS)
+    if name == "models":
+        tcs = [REALISTIC_TC, 0.01, 0.1] if quick else MODELS_CONTACT_TIMES
+        return SweepSpec("models", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="models",
+                         variants=MODELS)
+    raise ConfigError(f"sweep: unknown experiment {name!r} (known: {', '.join(NAMES + BEYOND)}, or a TOML grid file)")
