@@ -19,6 +19,8 @@ _compat.install()  # the import paths of vibrobed 0.2, for one release
 from vibrobed.config import ConfigError, RunConfig, from_mapping, read_toml  # noqa: E402
 from vibrobed.contact.params import ContactParameters  # noqa: E402
 from vibrobed.container import Container  # noqa: E402
+from vibrobed.engines.base import Engine, EngineError  # noqa: E402
+from vibrobed.engines.registry import ENGINE_NAMES, make_engine  # noqa: E402
 from vibrobed.engines.soft.simulation import Simulation, SimulationError  # noqa: E402
 from vibrobed.runner.observables import FluxField, detachment_ratio  # noqa: E402
 from vibrobed.runner.protocol import run  # noqa: E402
@@ -26,6 +28,9 @@ from vibrobed.runner.results import Result  # noqa: E402
 
 __all__ = [
     "ConfigError",
+    "ENGINE_NAMES",
+    "Engine",
+    "EngineError",
     "ContactParameters",
     "Container",
     "FluxField",
@@ -36,6 +41,7 @@ __all__ = [
     "__version__",
     "detachment_ratio",
     "from_mapping",
+    "make_engine",
     "read_toml",
     "run",
 ]

@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from vibrobed.cli.errors import EXIT_BLOWUP, EXIT_USAGE, UsageError
+from vibrobed.engines.registry import ENGINE_NAMES, engine_kind
 
 __all__ = ["EXIT_BLOWUP", "EXIT_USAGE", "UsageError", "main"]
 
@@ -38,7 +39,7 @@ RUN_FLAGS = {
     "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
-    "engine": ("--engine", "soft (time-stepped soft spheres, the paper) or event (hard disks, TC model of duration t_c)"),
+    "engine": ("--engine", " or ".join(f"{n} ({engine_kind(n).DESCRIPTION})" for n in ENGINE_NAMES)),
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {"rotation": "--rotation"}
@@ -116,7 +117,7 @@ def _build_config(args):
 
 
 def cmd_run(args) -> int:
-    from vibrobed.engines.soft.simulation import SimulationError
+    from vibrobed.engines.base import EngineError
     from vibrobed.runner.protocol import CONFIG_FILE, run
     from vibrobed.runner.results import is_finished
 
@@ -146,7 +147,7 @@ def cmd_run(args) -> int:
     progress, close = _progress_factory(args.quiet)
     try:
         result = run(config, progress=progress, run_dir=out, resume=resume)
-    except SimulationError as exc:
+    except EngineError as exc:
         close()
         print(f"vibrobed: {exc}", file=sys.stderr)
         return EXIT_BLOWUP
@@ -181,7 +182,7 @@ def human_summary(s: dict, out: Path | None = None) -> str:
         f"  {s['steps']} steps of dt = {_fmt(s['dt'])} cs at {_fmt(s['steps_per_s'], '.3g')} steps/s "
         f"({_fmt(s['steps_per_s'] * s['n_grains'], '.3g')} particle-steps/s); wall time {_fmt(s['wall_time_s'], '.3g')} s",
     ]
-    if s.get("engine") == "event":
+    if s.get("events") is not None:  # an event engine counts collisions, not steps
         lines[-1] = (f"  event engine: {s['events']} collisions at {_fmt(s['events_per_s'], '.3g')} events/s, "
                      f"TC model made {_fmt(s['tc_elastic_fraction'], '.3g')} of them elastic, "
                      f"{_fmt(s.get('rest_fraction'), '.3g')} ended at rest; "

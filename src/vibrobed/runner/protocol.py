@@ -1,9 +1,9 @@
-"""The protocol of one run (SPEC §6): prepare, settle, shake, measure.
+"""The protocol of one run (docs/model.md, "The protocol of a run"): prepare, shake, measure.
 
 1. Place N grains without overlap (seeded) and let them settle at rest in the still
    container; then (``compaction_taps`` > 0, default 20) tap the bed for that many
    periods at ``compaction_alpha`` (default 2.5) and let it settle again, so that the
-   rest state is reasonably dense (SPEC §7: otherwise shaking compacts the loosely
+   rest state is reasonably dense (docs/model.md, "Observables (Eqs. 7–10)": otherwise shaking compacts the loosely
    poured bed and h_cm < h_cm0); h_cm0 is then the centre-of-mass height above the bottom.
 2. Start z0(t) = A0 sin(ω t) at phase 0 and discard ``transient`` periods.
 3. Measure over ``periods`` periods: the flux field sampled every T/k (default
@@ -19,11 +19,14 @@ writes a checkpoint every ``checkpoint_every`` periods, or by default about once
 minute of wall time (at a period boundary, atomically), and can resume from it
 bit-identically: the state is saved whole, and the neighbour list is rebuilt at
 every chunk boundary anyway, so the continuation repeats the same arithmetic.
+
+The runner holds its engine through the contract of :mod:`vibrobed.engines.base` and never
+asks which engine it is: the engine's kind prepares the bed, the engine steps it, its
+state goes into checkpoints unread, and its diagnostics into the summary.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable
@@ -32,70 +35,20 @@ from pathlib import Path
 import numpy as np
 
 from vibrobed._version import __version__
-from vibrobed.config import OPERATIONAL, RunConfig, keyed, prepare_contact_time, settings_hash, steps_per_period, to_toml
-from vibrobed.contact.model import ContactModel
-from vibrobed.contact.params import ContactParameters
+from vibrobed.config import RunConfig, steps_per_period, to_toml
 from vibrobed.container import Container
-from vibrobed.engines.soft.preparation import compact, place_grains, settle
-from vibrobed.engines.soft.simulation import Simulation
+from vibrobed.engines.common import contact_model, contact_parameters, grain_diameters  # noqa: F401  (0.2 API)
+from vibrobed.engines.registry import engine_kind
+from vibrobed.engines.soft.preparation import preparation_key  # noqa: F401  (0.2 API)
+from vibrobed.files import atomic_write_text
+from vibrobed.runner import checkpoint as _checkpoint
+from vibrobed.runner.checkpoint import CHECKPOINT
 from vibrobed.runner.observables import FluxField, detachment_ratio
-from vibrobed.runner.results import Result, atomic_savez, atomic_write_text
+from vibrobed.runner.results import Result, RunRecord
 
-CHECKPOINT = "checkpoint.npz"
 CONFIG_FILE = "config.toml"
 AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
-# the pair list and the contacts' history in a Simulation state: stored with a settled bed whose
-# contacts keep history, so that shaking starts from the same springs with or without the cache
-LIST_STATE = ("pairs", "pair_ref", "walls", "wall_counts", "pair_hist", "wall_hist")
-
-
-def contact_parameters(config: RunConfig) -> ContactParameters:
-    """The paper's linear constants of ``config`` (whatever its law: the reference (K, D_n) at its (ε, t_c))."""
-    return ContactParameters.from_restitution(
-        config.restitution, config.contact_time, config.wall_factor, config.tangential_ratio,
-        wall_tangential_factor=config.wall_tangential_factor,
-    )
-
-
-def contact_model(config: RunConfig) -> ContactModel:
-    """The contact law and options of ``config``."""
-    return ContactModel(
-        law=config.contact_law, restitution=config.restitution, contact_time=config.contact_time,
-        wall_factor=config.wall_factor, tangential_ratio=config.tangential_ratio,
-        wall_tangential_factor=config.wall_tangential_factor, reference_velocity=config.reference_velocity, friction=config.friction_coefficient,
-        tangential_stiffness_ratio=config.tangential_stiffness_ratio, rotation=config.rotation,
-        diameter_spread=config.diameter_spread, clip_normal=config.clip_normal,
-    )
-
-
-def grain_diameters(config: RunConfig) -> np.ndarray | None:
-    """Seeded diameters d0 (1 ± w) of a polydisperse bed (None for equal grains).
-
-    Drawn from their own stream of the seed, so the placement of a bed does not depend on w."""
-    w = config.diameter_spread
-    if w == 0.0:
-        return None
-    rng = np.random.default_rng([config.seed, 1])
-    return config.diameter * rng.uniform(1.0 - w, 1.0 + w, config.n_grains)
-
-
-PREPARATION_FIELDS = (
-    "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
-    "wall_tangential_factor", "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
-    "amplitude", "compaction_taps", "compaction_alpha", "contact_law", "reference_velocity", "friction_coefficient",
-    "tangential_stiffness_ratio", "rotation", "diameter_spread",
-)
-
-
-def preparation_key(config: RunConfig) -> str:
-    """Hash of the settings that determine the settled bed (not the vibration or the measurement)."""
-    return settings_hash(keyed({k: getattr(config, k) for k in PREPARATION_FIELDS}))
-
-
-def _result_settings(settings: dict) -> dict:
-    """The settings that determine a run's result (how often to checkpoint and the step cap do not)."""
-    return {k: v for k, v in settings.items() if k not in OPERATIONAL}
 
 
 class Runner:
@@ -105,8 +58,8 @@ class Runner:
         self.config = config
         self.progress = progress
         c = config
+        self.kind = engine_kind(c.engine)
         self.contact = contact_model(c)
-        self.diameters = grain_diameters(c)
         self.width = c.box_width
         self.d0 = c.diameter
         self.shaken = Container.from_alpha(self.width, c.amplitude, c.alpha, c.gravity)
@@ -128,88 +81,18 @@ class Runner:
         self.shake_seconds = 0.0
         self.shake_steps = 0
         self.settle_seconds = 0.0
-        self.sim: Simulation | None = None
+        self.sim = None  # the engine (vibrobed.engines.base.Engine), once prepared or restored
 
     # -- preparation ----------------------------------------------------------------
     def prepare(self, prepared_dir: Path | None = None) -> None:
-        """Place and settle the bed; with ``prepared_dir``, reuse (or store) the settled
-        state of an identical preparation (it does not depend on the vibration).
-
-        The event engine takes the bed the soft engine settles at
-        :func:`~vibrobed.config.prepare_contact_time` (the same preparation, shared with the soft
-        runs at that t_c): the rest state of hard disks is the t_c → 0 limit of the soft one. Its
-        overlaps (≈ weight/K) are pushed apart and a gap of g t_c²/2 is opened under every grain
-        (:func:`~vibrobed.engines.event.simulation.hard_rest_state`); the grains start at rest."""
-        c = self.config
-        if c.engine == "event":
-            self._prepare_event(prepared_dir)
-            return
-        pos = place_grains(c.n_grains, self.width, self.d0 * (1.0 + c.diameter_spread), c.seed)
-        sim = self._simulation(pos, Container(self.width), c.contact_time / c.dt_fraction)
-        t0 = time.perf_counter()
-        cache = Path(prepared_dir) / f"{preparation_key(c)}.npz" if prepared_dir is not None else None
-        if cache is not None and cache.exists():
-            with np.load(cache, allow_pickle=False) as z:
-                state = {"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)}
-                if "pair_hist" in z.files:  # the contacts' history (friction springs) of the settled bed
-                    state.update({k: z[k] for k in LIST_STATE})
-                sim.set_state(state)
-                self.settled, self.settle_time = bool(z["settled"]), float(z["settle_time"])
-        else:
-            cb = None if self.progress is None else (lambda t, tmax: self.progress("settle", t, tmax))
-            self.settled, self.settle_time = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
-            if c.compaction_taps:
-                tap = Container.from_alpha(self.width, c.amplitude, c.compaction_alpha, c.gravity)
-                t_tap = compact(sim, tap, c.compaction_taps)
-                sim.set_container(Container(self.width), step=0)
-                settled, t_again = settle(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
-                self.settled = self.settled and settled
-                self.settle_time += t_tap + t_again
-            if cache is not None:
-                st = sim.get_state()
-                arrays = {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
-                          "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time)}
-                if sim.has_history:  # carried into the shaking phase by grain pair, as without the cache
-                    arrays.update({k: st[k] for k in LIST_STATE})
-                atomic_savez(cache, arrays)
-        self.settle_seconds = time.perf_counter() - t0
-        self.h_cm0 = sim.mean_height()
-        self.rest_positions = sim.positions
-        sim.set_dt(self.dt)
-        sim.set_container(self.shaken, step=0)
-        sim.reset_averages()
-        self.sim = sim
-
-    def _prepare_event(self, prepared_dir: Path | None) -> None:
-        from vibrobed.engines.event.simulation import hard_rest_state
-
-        c = self.config
-        soft = Runner(c.replace(engine="soft", contact_time=prepare_contact_time(c)), self.progress)
-        soft.prepare(prepared_dir)
-        self.settled, self.settle_time, self.settle_seconds = soft.settled, soft.settle_time, soft.settle_seconds
-        core = self.d0 * (1.0 - c.event_core_slack)
-        pos = hard_rest_state(soft.sim.positions, core, self.width, 0.5 * c.gravity * c.contact_time**2)
-        self.h_cm0 = float(np.mean(pos[:, 1]))
-        self.rest_positions = pos
-        self.sim = self._simulation(pos, self.shaken, self.dt)
-        self.sim.reset_averages()
-
-    def _simulation(self, positions, container: Container, dt: float):
-        c = self.config
-        if c.engine == "event":
-            from vibrobed.engines.event.simulation import EventSimulation
-
-            return EventSimulation(
-                positions, rules=contact_parameters(c), container=container, dt=dt,
-                diameter=self.d0 * (1.0 - c.event_core_slack),
-                gravity=c.gravity, tc_time=c.contact_time if c.event_tc_time is None else c.event_tc_time,
-                samples_per_period=c.event_samples_per_period,
-                max_events_per_period=c.event_cap_per_period, resting=c.event_resting,
-            )
-        return Simulation(
-            positions, contact=self.contact, container=container, dt=dt, diameter=self.d0, gravity=c.gravity,
-            diameters=self.diameters, integrator=c.integrator, skin=c.skin * self.d0,
-        )
+        """Place and settle the bed (the engine's kind does it); with ``prepared_dir``, reuse (or store) the
+        settled state of an identical preparation (it does not depend on the vibration)."""
+        bed = self.kind.prepare(self.config, self.shaken, self.dt,
+                                Path(prepared_dir) if prepared_dir is not None else None, self.progress)
+        self.sim = bed.engine
+        self.h_cm0 = bed.h_cm0
+        self.rest_positions = bed.rest_positions
+        self.settled, self.settle_time, self.settle_seconds = bed.settled, bed.settle_time, bed.settle_seconds
 
     # -- shaking --------------------------------------------------------------------
     def advance_period(self) -> None:
@@ -263,75 +146,12 @@ class Runner:
 
     # -- checkpoints ------------------------------------------------------------------
     def checkpoint(self, path: Path) -> None:
-        s = self.sim.get_state()
-        if self.config.engine == "event":
-            arrays = {k: np.asarray(v) for k, v in s.items() if k.startswith("ev_")}
-            arrays.update(step=np.int64(s["step"]), dt=np.float64(s["dt"]), obs=s["obs"])
-        else:
-            arrays = {
-                "g": s["g"], "step": np.int64(s["step"]), "dt": np.float64(s["dt"]), "obs": s["obs"],
-                "pairs": s["pairs"], "pair_ref": s["pair_ref"], "walls": s["walls"], "wall_counts": s["wall_counts"],
-                "list_stale": np.int64(s["list_stale"]), "pair_hist": s["pair_hist"], "wall_hist": s["wall_hist"],
-            }
-        arrays.update({
-            "period": np.int64(self.period), "h_cm0": np.float64(self.h_cm0),
-            "settled": np.bool_(self.settled), "settle_time": np.float64(self.settle_time),
-            "rest_positions": self.rest_positions,
-            "block_sums": np.array(self.block_sums).reshape(-1, 3),
-            "shake_seconds": np.float64(self.shake_seconds), "shake_steps": np.int64(self.shake_steps),
-            "settle_seconds": np.float64(self.settle_seconds), "config": np.str_(self.config.to_json()),
-        })
-        for name, ff in [("flux", self.flux)] + [(f"block{i}", b) for i, b in enumerate(self.block_flux)]:
-            st = ff.state()
-            arrays[f"{name}_sum"] = st["sum"]
-            arrays[f"{name}_sum_mm"] = st["sum_mm"]
-            arrays[f"{name}_n"] = np.array([st["samples"], st["crossings"]], dtype=np.int64)
-        for k, v in self.series.items():
-            arrays[f"series_{k}"] = np.array(v, dtype=np.float64)
-        if self.frames["t"]:
-            for k, v in self.frames.items():
-                arrays[f"frames_{k}"] = np.array(v, dtype=np.float64)
-        for name in ("map_start", "map_end", "prev_flux_pos"):
-            v = getattr(self, name)
-            if v is not None:
-                arrays[name] = v
-        atomic_savez(path, arrays)
+        """Write the whole state of the run to ``path`` (atomically): :func:`vibrobed.runner.checkpoint.write`."""
+        _checkpoint.write(self, path)
 
     def restore(self, path: Path) -> None:
-        with np.load(path, allow_pickle=False) as z:
-            d = {k: z[k] for k in z.files}
-        # compared as run keys compare them: a setting added later and left at its default is absent from
-        # checkpoints written before it existed, and means the same
-        if keyed(_result_settings(json.loads(str(d["config"])))) != keyed(_result_settings(self.config.to_dict())):
-            raise ValueError(f"{path} belongs to another config")
-        sim = self._simulation(d["rest_positions"], self.shaken, float(d["dt"]))
-        state = {"g": d.get("g"), "step": int(d["step"]), "dt": float(d["dt"]), "obs": d["obs"]}
-        state.update({k: v for k, v in d.items() if k.startswith("ev_")})
-        if "pairs" in d:  # checkpoints of vibrobed < 0.2 have no pair list: it is rebuilt
-            state.update(pairs=d["pairs"], pair_ref=d["pair_ref"], walls=d["walls"],
-                         wall_counts=d["wall_counts"], list_stale=int(d["list_stale"]))
-        if "pair_hist" in d:
-            state.update(pair_hist=d["pair_hist"], wall_hist=d["wall_hist"])
-        sim.set_state(state)
-        self.sim = sim
-        self.period = int(d["period"])
-        self.h_cm0 = float(d["h_cm0"])
-        self.settled = bool(d["settled"])
-        self.settle_time = float(d["settle_time"])
-        self.rest_positions = d["rest_positions"]
-        self.block_sums = list(d["block_sums"])
-        self.shake_seconds = float(d["shake_seconds"])
-        self.shake_steps = int(d["shake_steps"])
-        self.settle_seconds = float(d["settle_seconds"])
-        for name, ff in [("flux", self.flux)] + [(f"block{i}", b) for i, b in enumerate(self.block_flux)]:
-            n = d[f"{name}_n"]
-            ff.set_state({"sum": d[f"{name}_sum"], "sum_mm": d[f"{name}_sum_mm"], "samples": n[0], "crossings": n[1]})
-        self.series = {k: list(d[f"series_{k}"]) for k in self.series}
-        self.series["contacts"] = [int(v) for v in self.series["contacts"]]
-        if "frames_t" in d:
-            self.frames = {k: list(d[f"frames_{k}"]) for k in self.frames}
-        for name in ("map_start", "map_end", "prev_flux_pos"):
-            setattr(self, name, d.get(name))
+        """Continue from the checkpoint at ``path``: :func:`vibrobed.runner.checkpoint.read`."""
+        _checkpoint.read(self, path)
 
     # -- result -----------------------------------------------------------------------
     def result(self) -> Result:
@@ -365,9 +185,14 @@ class Runner:
             "flux_samples": self.flux.samples,
             "flux_crossings": self.flux.crossings,
         }
-        return Result.build(
-            config=c, contact=self.contact, scalars=scalars, runner=self, version=__version__,
-        )
+        return Result.build(RunRecord(
+            config=c, contact=self.contact.summary(c.dt_fraction), scalars=scalars,
+            diagnostics=self.sim.diagnostics(), period=self.shaken.period, dt=self.sim.dt,
+            steps_per_period=self.nper, steps=self.shake_steps, shake_seconds=self.shake_seconds,
+            settle_seconds=self.settle_seconds, flux=self.flux, series=self.series, frames=self.frames,
+            grain_diameters=2.0 * self.sim.radii, rest_positions=self.rest_positions, map_start=self.map_start,
+            map_end=self.map_end, version=__version__,
+        ))
 
 
 def run(

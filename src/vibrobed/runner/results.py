@@ -12,12 +12,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from vibrobed.files import atomic_savez, atomic_to_netcdf, atomic_write_text  # noqa: F401  (re-exported)
 
 RESULT_FILE = "result.nc"
 SUMMARY_FILE = "summary.json"
@@ -26,6 +27,8 @@ SUMMARY_FILE = "summary.json"
 # every derived constant of the law is in the summary's "contact" record)
 CONTACT_KEYS = ("t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor", "t_c_wall", "eps_wall", "t_c_side_wall",
                 "eps_side_wall")
+# the summary keys an engine's diagnostics may fill (None where the engine has no such figure)
+ENGINE_KEYS = ("events", "events_per_s", "tc_elastic_fraction", "rest_fraction")
 # keys of the summary, in print order (JSON output of ``vibrobed run``)
 SUMMARY_KEYS = (
     "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
@@ -47,53 +50,6 @@ def _num(v: Any, spec: str = ".4g") -> str:
     return format(v, spec)
 
 
-def _atomic_target(path: Path):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; results are ordinary files
-    return path, Path(tmp)
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same directory, renamed into place."""
-    path, tmp = _atomic_target(path)
-    try:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def atomic_savez(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Write ``arrays`` as an ``.npz`` file to ``path`` atomically (temporary file, fsync, rename)."""
-    path, tmp = _atomic_target(path)
-    try:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def atomic_to_netcdf(ds, path: Path) -> None:
-    """Write an xarray Dataset as netCDF to ``path`` atomically (temporary file, rename)."""
-    path, tmp = _atomic_target(path)
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 def _jsonable(v: Any) -> Any:
     if isinstance(v, dict):
         return {k: _jsonable(x) for k, x in v.items()}
@@ -102,6 +58,30 @@ def _jsonable(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None if math.isnan(v) else ("inf" if v > 0 else "-inf")
     return v
+
+
+@dataclass
+class RunRecord:
+    """What a finished run hands to :meth:`Result.build`: plain values, no engine or runner."""
+
+    config: Any  # the RunConfig
+    contact: dict[str, Any]  # the contact model's summary (ContactModel.summary)
+    scalars: dict[str, Any]  # J, sigma, h_cm, v0 ... (the first keys of SUMMARY_KEYS)
+    diagnostics: dict[str, Any]  # the engine's own figures (Engine.diagnostics)
+    period: float  # T [cs]
+    dt: float  # the run's step [cs]
+    steps_per_period: int
+    steps: int  # steps of the shaking
+    shake_seconds: float  # its wall time [s]
+    settle_seconds: float  # the preparation's wall time [s]
+    flux: Any  # the FluxField of the measurement
+    series: dict[str, list]  # t, h_cm, kinetic_energy, contacts, z0
+    frames: dict[str, list]  # t, positions, velocities, z0 (angular_velocities): the trajectory, if any
+    grain_diameters: np.ndarray  # (N,) [mm]
+    rest_positions: np.ndarray  # (N, 2) [mm]
+    map_start: np.ndarray | None
+    map_end: np.ndarray | None
+    version: str
 
 
 class Result:
@@ -163,60 +143,57 @@ class Result:
         return f"<div class='vibrobed-summary'><p><strong>{html.escape(head)}</strong></p><table>{body}</table></div>"
 
     @classmethod
-    def build(cls, *, config, contact, scalars, runner, version: str) -> Result:
-        """Assemble the Result of a finished run (used by :func:`vibrobed.runner.protocol.run`)."""
+    def build(cls, record: RunRecord) -> Result:
+        """Assemble the Result of a finished run from its :class:`RunRecord` (made by
+        :func:`vibrobed.runner.protocol.run`)."""
         import xarray as xr
 
-        model = contact.summary(config.dt_fraction)
-        sim = runner.sim
-        summary = dict(scalars)
+        config, model = record.config, record.contact
+        summary = dict(record.scalars)
         summary.update({k: model.get(k) for k in CONTACT_KEYS})
-        event = getattr(sim, "engine", "soft") == "event"
-        # the event engine: collisions during the shaking (transient included) and the TC rule's share
-        events = sim.collisions if event else None
+        # an engine's own figures (the event engine: collisions, the TC rule's share, comings to rest); None elsewhere
+        summary.update({k: None for k in ENGINE_KEYS})
+        summary.update(record.diagnostics)
+        events = record.diagnostics.get("events")
+        if events is not None and record.shake_seconds > 0:
+            summary["events_per_s"] = events / record.shake_seconds
         summary.update(
-            engine=config.engine, events=events,
-            events_per_s=(events / runner.shake_seconds if event and runner.shake_seconds > 0 else None),
-            tc_elastic_fraction=sim.tc_elastic_fraction if event else None,
-            rest_fraction=(sim.rests / events if event and events else None),
-        )
-        summary.update(
-            alpha=config.alpha, omega=config.omega, period=runner.shaken.period, amplitude=config.amplitude,
+            alpha=config.alpha, omega=config.omega, period=record.period, amplitude=config.amplitude,
             contact_law=config.contact_law, friction=config.friction_coefficient, rotation=config.rotation,
-            diameter_spread=config.diameter_spread, contact=model, dt=sim.dt, steps_per_period=runner.nper, steps=runner.shake_steps,
-            steps_per_s=runner.shake_steps / runner.shake_seconds if runner.shake_seconds > 0 else math.nan,
-            settle_wall_s=runner.settle_seconds, periods=config.periods, transient=config.transient,
+            diameter_spread=config.diameter_spread, contact=model, dt=record.dt, steps_per_period=record.steps_per_period,
+            steps=record.steps, steps_per_s=record.steps / record.shake_seconds if record.shake_seconds > 0 else math.nan,
+            settle_wall_s=record.settle_seconds, periods=config.periods, transient=config.transient,
             seed=config.seed, n_grains=config.n_grains, width_mm=config.box_width, integrator=config.integrator,
             flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
-            wall_time_s=math.nan, version=version,
+            wall_time_s=math.nan, version=record.version, engine=config.engine,
         )
         summary = {k: _jsonable(summary[k]) for k in SUMMARY_KEYS}
-        fx, fz = runner.flux.cell_centres()
-        field = runner.flux.field
-        field_mm = runner.flux.field_mm
-        ser = runner.series
+        fx, fz = record.flux.cell_centres()
+        field = record.flux.field
+        field_mm = record.flux.field_mm
+        ser = record.series
         data = {
             "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
             "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
-            "grain_diameter": (("grain",), 2.0 * sim.radii, {"units": "mm", "long_name": "grain diameter"}),
-            "rest_position": (("grain", "component"), runner.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
+            "grain_diameter": (("grain",), record.grain_diameters, {"units": "mm", "long_name": "grain diameter"}),
+            "rest_position": (("grain", "component"), record.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
             "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
             "series_kinetic_energy": (("sample",), np.array(ser["kinetic_energy"]), {"units": "m0 mm2/cs2", "long_name": "kinetic energy, container frame"}),
             "series_contacts": (("sample",), np.array(ser["contacts"], dtype=np.int64), {"long_name": "grain-grain plus grain-wall contacts"}),
             "series_z0": (("sample",), np.array(ser["z0"]), {"units": "mm", "long_name": "container position z0(t)"}),
         }
-        if runner.map_start is not None:
-            data["map_start"] = (("grain", "component"), runner.map_start, {"units": "mm", "long_name": "positions at phase 0, start of measurement"})
-        if runner.map_end is not None:
+        if record.map_start is not None:
+            data["map_start"] = (("grain", "component"), record.map_start, {"units": "mm", "long_name": "positions at phase 0, start of measurement"})
+        if record.map_end is not None:
             data["map_displacement"] = (
-                ("grain", "component"), runner.map_end - runner.map_start,
+                ("grain", "component"), record.map_end - record.map_start,
                 {"units": "mm", "long_name": f"displacement after {config.displacement_periods} periods"},
             )
         coords = {
             "component": ["x", "z"], "cell_x": fx, "cell_z": fz, "sample_time": (("sample",), np.array(ser["t"]), {"units": "cs"}),
         }
-        if runner.frames["t"]:
-            fr = runner.frames
+        if record.frames["t"]:
+            fr = record.frames
             data["traj_position"] = (("frame", "grain", "component"), np.array(fr["positions"]), {"units": "mm", "long_name": "container frame"})
             data["traj_velocity"] = (("frame", "grain", "component"), np.array(fr["velocities"]), {"units": "mm/cs"})
             data["traj_z0"] = (("frame",), np.array(fr["z0"]), {"units": "mm"})
@@ -226,7 +203,7 @@ class Result:
             coords["frame_time"] = (("frame",), np.array(fr["t"]), {"units": "cs"})
         ds = xr.Dataset(data, coords=coords)
         ds.attrs.update(
-            title="vibrobed run", config=config.to_json(), version=version,
+            title="vibrobed run", config=config.to_json(), version=record.version,
             summary=json.dumps(summary), cell_size_mm=config.cell_size * config.diameter,
             flux_frame=config.flux_frame, flux_samples_per_period=config.flux_samples_per_period,
         )

@@ -26,8 +26,8 @@ import numpy as np
 
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
+from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
 from vibrobed.engines.event.kernels import events as ev
-from vibrobed.engines.soft.simulation import ChunkStats, SimulationError, TimeAverages
 
 DEFAULT_SAMPLES_PER_PERIOD = 2000
 OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error
@@ -99,10 +99,6 @@ class EventSimulation(TimeAverages):
         per ``dt``); independent of t_c.
     max_events_per_period : the event-storm cap (per vibration period; a still box: per cs).
     """
-
-    engine = "event"
-    rotation = False
-    integrator = "event"
 
     def __init__(self, positions, velocities=None, *, rules: CollisionRules | ContactParameters,
                  container: Container, dt: float, diameter: float = 2.0, gravity: float = 1.0,
@@ -307,6 +303,13 @@ class EventSimulation(TimeAverages):
         n = self.collisions
         return float(self.totals[3]) / n if n else math.nan
 
+    def diagnostics(self) -> dict:
+        """The run's collisions (pairs and walls, transient included), the share the TC rule made elastic and
+        the share that ended at rest, for the summary (``events``, ``tc_elastic_fraction``, ``rest_fraction``)."""
+        events = self.collisions
+        return {"events": events, "tc_elastic_fraction": self.tc_elastic_fraction,
+                "rest_fraction": self.rests / events if events else None}
+
     def reset_averages(self) -> None:
         """Restart the averages; the next sample is the first grid time after now."""
         self.obs[:] = 0.0
@@ -341,7 +344,7 @@ class EventSimulation(TimeAverages):
         self.obs[...] = np.asarray(state["obs"], dtype=np.float64)
 
 
-class EventError(SimulationError):
+class EventError(EngineError):
     """An event the engine cannot resolve: overlap, negative time, storm, root finder."""
 
     def __init__(self, code: int, event: int, time: float, grain: int, other: int, detail: str):

@@ -14,24 +14,24 @@ to the box.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from vibrobed.contact.model import ContactModel
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
+from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
 from vibrobed.engines.soft import kernels as engine
 
 INTEGRATORS = tuple(engine.INTEGRATORS)
 _ERROR_TEXT = {int(k): v for k, v in engine.ERROR_TEXT.items()}
 
 
-class SimulationError(RuntimeError):
-    """The integration blew up; says when (time, step) and which grain."""
+class SimulationError(EngineError):
+    """The soft integration blew up; says when (time, step) and which grain (``code``: a soft-engine ``Error``)."""
 
     def __init__(self, code: int, step: int, time: float, grain: int, other: int, detail: str = ""):
-        self.code = code
+        self.code = engine.Error(code)
         self.step = step
         self.time = time
         self.grain = grain
@@ -42,36 +42,6 @@ class SimulationError(RuntimeError):
         if detail:
             msg += f"; {detail}"
         super().__init__(msg)
-
-
-@dataclass(frozen=True)
-class ChunkStats:
-    """What the kernel reports after a chunk."""
-
-    pair_contacts: int
-    wall_contacts: int
-    rebuilds: int
-
-    @property
-    def contacts(self) -> int:
-        return self.pair_contacts + self.wall_contacts
-
-
-class TimeAverages:
-    """The time averages both engines accumulate in ``obs`` = [samples, Σ⟨z⟩, Σ⟨v²⟩, Σ|v_cm|²]."""
-
-    obs: np.ndarray
-
-    def accumulated(self) -> np.ndarray:
-        """The running sums behind :meth:`averages`: [samples, Σ⟨z⟩, Σ⟨v²⟩] (for block averages)."""
-        return self.obs[:3].copy()
-
-    def averages(self) -> dict[str, float]:
-        """Time averages since the last reset: ⟨h_cm⟩, ⟨v²⟩ (container frame), ``⟨|v_cm|²⟩``."""
-        n = self.obs[0]
-        if n == 0:
-            return {"h_cm": math.nan, "v2": math.nan, "vcm2": math.nan, "steps": 0}
-        return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
 
 
 class Simulation(TimeAverages):
@@ -328,6 +298,10 @@ class Simulation(TimeAverages):
 
     def reset_averages(self) -> None:
         self.obs[:] = 0.0
+
+    def diagnostics(self) -> dict:
+        """The soft engine adds nothing to a run's summary beyond the contacts in its series."""
+        return {}
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
         """Everything needed to continue bit-identically (for checkpoints): the Gear or

@@ -1,0 +1,106 @@
+"""The event engine as vibrobed knows it (:class:`vibrobed.engines.base.EngineKind`).
+
+Hard disks advanced collision by collision, with the rules the paper's linear contact
+gives as t_c → 0, the TC model and resting contacts (docs/event-engine.md). Its settings
+are the config's ``event_*`` fields (in a TOML file also as an ``[event]`` table). Its bed is
+the soft engine's settled bed at :func:`prepare_contact_time`, made hard (overlaps pushed
+apart, a small gap opened under every grain). Nothing at this module's top level imports
+compiled code.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+NAME = "event"
+DESCRIPTION = "hard disks, event-driven (the t_c -> 0 limit, TC model of duration contact_time)"
+SETTINGS = ("event_samples_per_period", "event_cap_per_period", "event_prepare_contact_time", "event_resting",
+            "event_tc_time", "event_core_slack")
+# event runs made before resting contacts existed ran the TC model alone: their keys must differ from the runs since
+ALWAYS_KEYED = ("event_resting",)
+
+# Rough wall time of one period per grain (benchmarks/bench_event.py speed and scale, with resting contacts):
+# 5e-5 to 1.3e-4 s at t_c = 0.001 cs (N = 100 to 10⁴, α 2 to 6); below, it grows by ×1.6 (N = 100) to ×18
+# (N = 10⁴) over two decades of t_c: estimated as 1e-4 s × sqrt(0.001 cs / t_c)
+SECONDS_PER_PERIOD_GRAIN = 1e-4
+REFERENCE_TC = 1e-3
+
+
+def check(config) -> str | None:
+    """The event engine runs the paper's model only: equal disks, linear law, viscous tangential dashpot."""
+    bad = [(name, v) for name, v, ok in (
+        ("contact_law", config.contact_law, config.contact_law == "linear"),
+        ("friction_coefficient", config.friction_coefficient, config.friction_coefficient is None),
+        ("rotation", config.rotation, not config.rotation),
+        ("diameter_spread", config.diameter_spread, config.diameter_spread == 0.0),
+        ("clip_normal", config.clip_normal, not config.clip_normal),
+    ) if not ok]
+    if not bad:
+        return None
+    name, v = bad[0]
+    return (f"{name}: the event engine supports the paper's model only (linear law, viscous tangential "
+            f"dashpot, equal disks, no rotation, unclipped), got {name} = {v!r}")
+
+
+def prepare_contact_time(config) -> float:
+    """max(t_c, event_prepare_contact_time) [cs]: the rest state of hard disks is the t_c → 0 limit of the
+    soft one, and preparing it at the paper's smallest t_c would cost 1/t_c."""
+    return max(config.contact_time, config.event_prepare_contact_time)
+
+
+def steps_per_period(config, sampling: int) -> int:
+    """The steps are only where the protocol looks (series and flux samples): the smallest multiple of
+    ``sampling`` that is at least MIN_STEPS_PER_PERIOD, independent of t_c."""
+    from vibrobed.config.budget import MIN_STEPS_PER_PERIOD
+
+    return sampling * math.ceil(MIN_STEPS_PER_PERIOD / sampling)
+
+
+def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
+    """The soft preparation's steps, plus the shaking at SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs/t_c)^½
+    a period (it costs events, not steps)."""
+    per_period = SECONDS_PER_PERIOD_GRAIN * config.n_grains * max(1.0, REFERENCE_TC / config.contact_time) ** 0.5
+    a = log_prep_steps + log_step_seconds
+    b = math.log(config.transient + config.periods) + math.log(per_period)
+    hi, lo = max(a, b), min(a, b)
+    return hi if lo == -math.inf else hi + math.log1p(math.exp(lo - hi))
+
+
+def budget_extras(config, seconds: float) -> dict:
+    """The estimate of the shaking's cost in events, and ``max_events``: the storm cap over the whole shaking."""
+    return {"seconds": seconds, "max_events": (config.transient + config.periods) * config.event_cap_per_period}
+
+
+def create(config, positions, container, dt: float):
+    """An :class:`~vibrobed.engines.event.simulation.EventSimulation` of ``config`` at ``positions``."""
+    from vibrobed.engines.common import contact_parameters
+    from vibrobed.engines.event.simulation import EventSimulation
+
+    return EventSimulation(
+        positions, rules=contact_parameters(config), container=container, dt=dt,
+        diameter=config.diameter * (1.0 - config.event_core_slack), gravity=config.gravity,
+        tc_time=config.contact_time if config.event_tc_time is None else config.event_tc_time,
+        samples_per_period=config.event_samples_per_period, max_events_per_period=config.event_cap_per_period,
+        resting=config.event_resting,
+    )
+
+
+def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progress=None):
+    """The soft engine's settled bed at :func:`prepare_contact_time` (shared with the soft runs at that t_c),
+    made hard: its overlaps (≈ weight/K) are pushed apart and a gap of g t_c²/2 is opened under every grain
+    (:func:`~vibrobed.engines.event.simulation.hard_rest_state`); the grains start at rest."""
+    import numpy as np
+
+    from vibrobed.config.budget import steps_per_period as run_steps_per_period
+    from vibrobed.engines.base import Prepared
+    from vibrobed.engines.event.simulation import hard_rest_state
+    from vibrobed.engines.soft import kind as soft
+
+    soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
+    bed = soft.prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
+    core = config.diameter * (1.0 - config.event_core_slack)
+    pos = hard_rest_state(bed.rest_positions, core, config.box_width, 0.5 * config.gravity * config.contact_time**2)
+    engine = create(config, pos, shaken, dt)
+    engine.reset_averages()
+    return Prepared(engine, float(np.mean(pos[:, 1])), pos, bed.settled, bed.settle_time, bed.settle_seconds)

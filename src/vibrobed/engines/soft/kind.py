@@ -1,0 +1,62 @@
+"""The soft engine as vibrobed knows it (:class:`vibrobed.engines.base.EngineKind`).
+
+Time-stepped soft disks (Gear-5 or velocity Verlet) with any contact law of
+:mod:`vibrobed.contact`: the paper's model. It has no settings of its own beyond the
+config's contact and numerics fields. Nothing at this module's top level imports
+compiled code.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+NAME = "soft"
+DESCRIPTION = "time-stepped soft spheres (the paper)"
+SETTINGS: tuple[str, ...] = ()
+ALWAYS_KEYED: tuple[str, ...] = ()
+
+
+def check(config) -> str | None:
+    """The soft engine runs every combination the config accepts."""
+    return None
+
+
+def prepare_contact_time(config) -> float:
+    """The bed is prepared at the run's own contact time [cs]."""
+    return config.contact_time
+
+
+def steps_per_period(config, sampling: int) -> int | None:
+    """ceil(T / (t_c/dt_fraction)), rounded up to a multiple of ``sampling`` (None beyond the float range)."""
+    omega = math.sqrt(config.alpha * config.gravity / config.amplitude)
+    dt = config.contact_time / config.dt_fraction
+    if not (0.0 < omega < math.inf and 0.0 < dt < math.inf and 1.0 <= 2.0 * math.pi / omega / dt < 1e300):
+        return None
+    base = math.ceil(2.0 * math.pi / omega / dt - 1e-9)
+    return sampling * math.ceil(base / sampling)
+
+
+def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
+    """Every step, preparation and shaking alike, costs ``exp(log_step_seconds)``."""
+    hi, lo = max(log_prep_steps, log_shake_steps), min(log_prep_steps, log_shake_steps)
+    return hi + math.log1p(math.exp(lo - hi)) + log_step_seconds
+
+
+def create(config, positions, container, dt: float):
+    """A :class:`~vibrobed.engines.soft.simulation.Simulation` of ``config`` at rest at ``positions``."""
+    from vibrobed.engines.soft.preparation import simulation_of
+
+    return simulation_of(config, positions, container, dt)
+
+
+def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progress=None):
+    """Place, settle, tap and settle again (:func:`vibrobed.engines.soft.preparation.prepare_bed`)."""
+    from vibrobed.engines.soft.preparation import prepare_bed
+
+    return prepare_bed(config, shaken, dt, prepared_dir, progress)
+
+
+def budget_extras(config, seconds: float) -> dict:
+    """The soft engine's budget has nothing beyond its steps."""
+    return {}
