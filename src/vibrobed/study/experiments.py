@@ -1,7 +1,7 @@
-"""The paper's experiments (SPEC §8) as named sweeps, in a full and a quick version.
+"""The paper's experiments (docs/model.md, "The paper's experiments") as named sweeps, in a full and a quick version.
 
 All share the paper's system: N = 100, ε = 0.9, d0 = 2 mm, L = 13 d0, A0 = 1.1 mm,
-g = 1 mm/cs², and ≥ 3 seeds (SPEC §10). The full versions measure 180 periods after
+g = 1 mm/cs², and ≥ 3 seeds (docs/report.md, "Statistics"). The full versions measure 180 periods after
 a 20-period transient; the quick versions are smoke tests (fewer points and periods).
 """
 
@@ -24,15 +24,15 @@ QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
 BEYOND = ("models", "preparation", "preparation-onsets")  # beyond the paper (not part of ``reproduce``'s five)
-# t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (SPEC §13). The full
+# t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (docs/report.md, "Settling the claims"). The full
 # Fig. 1 and Fig. 4 sweeps add it to the paper's grid; the claims are judged on the paper's grid
 # alone (their rules name its t_c), and the report gives the realistic point a section of its own.
 REALISTIC_TC = 0.001
 MODELS_CONTACT_TIMES = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
-# The five contact models of the paper's open question (SPEC §11). Friction with rotation uses
+# The five contact models of the paper's open question (docs/contact-laws.md). Friction with rotation uses
 # dt = t_c/200: at t_c/50 the tangential slip at the 20× side walls is not resolved (Hertz with
 # friction and rotation gave J 25 % low against LAMMPS there; see docs/contact-laws.md).
-# How the rest state is made (SPEC §6, §13): the default taps the poured bed (20 periods at
+# How the rest state is made (docs/model.md, "The protocol of a run"; docs/report.md, "Settling the claims"): the default taps the poured bed (20 periods at
 # α = 2.5) and lets it settle again; a tapped bed of equal disks in a box 13 d0 wide
 # crystallises into hexagonal rows, a poured one keeps defects, and 5 % polydispersity
 # frustrates the crystal.

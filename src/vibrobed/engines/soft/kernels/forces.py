@@ -9,7 +9,7 @@ velocity of the surfaces), the acceleration of i is
     a_i = −(K δ + D_n w·n) n − D_t (w·t) t,        a_j = −a_i.
 
 The normal force is :func:`vibrobed.contact.linear.normal` (not clipped unless
-``floor`` = 0, SPEC §3). These are the passes the kernels use for the paper's model
+``floor`` = 0; docs/model.md, "The contact law (Eqs. 1–3)"). These are the passes the kernels use for the paper's model
 (linear law, viscous tangential dashpot, equal disks, no rotation); every other
 combination goes through :mod:`.generic`.
 
