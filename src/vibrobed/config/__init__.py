@@ -40,7 +40,7 @@ WARN_SECONDS = 86_400.0  # ... and so does one estimated to take more than a day
 # 13.5 µs at N = 10³, 135 µs at N = 10⁴); Verlet is about 30 % faster.
 SECONDS_PER_STEP = 1.0e-6
 SECONDS_PER_GRAIN_STEP = 1.35e-8
-# Rough wall time of one period of the event engine per grain (benchmarks/bench_event.py speed and scale, with
+# Rough wall time of one period of the event engine per grain (benchmarks/speed/bench_event.py speed and scale, with
 # resting contacts): 5e-5 to 1.3e-4 s at t_c = 0.001 cs (N = 100 to 10⁴, α 2 to 6); below, it grows by ×1.6
 # (N = 100) to ×18 (N = 10⁴) over two decades of t_c: estimated as 1e-4 s × sqrt(0.001 cs / t_c)
 EVENT_SECONDS_PER_PERIOD_GRAIN = 1e-4
