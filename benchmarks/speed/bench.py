@@ -1,8 +1,8 @@
 """vibrobed speed benchmark, with LAMMPS side by side when it is importable.
 
-    python benchmarks/bench.py              # full: N = 100 (paper), scaling to 10^5, start-up
-    python benchmarks/bench.py --quick      # smaller sizes and fewer repeats
-    python benchmarks/bench.py --sizes 1000,10000 --repeats 5 --no-lammps
+    python -m benchmarks.speed.bench              # full: N = 100 (paper), scaling to 10^5, start-up
+    python -m benchmarks.speed.bench --quick      # smaller sizes and fewer repeats
+    python -m benchmarks.speed.bench --sizes 1000,10000 --repeats 5 --no-lammps
 
 What it measures (all on one core, after JIT warm-up, shaking phase only, α = 2,
 ε = 0.9, A0 = 1.1 mm, dt = t_c/50 rounded to whole steps per period):
@@ -21,13 +21,12 @@ What it measures (all on one core, after JIT warm-up, shaking phase only, α = 2
    (compilation) and again with the cache filled (warm start).
 
 LAMMPS (optional): ``pip install lammps mpich`` in the same environment (see
-``benchmarks/lammps_reference.py``); it is never a runtime or test dependency.
+``benchmarks/validation/lammps_reference.py``); it is never a runtime or test dependency.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import platform
 import statistics
@@ -36,48 +35,18 @@ import sys
 import tempfile
 import time
 import tracemalloc
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).parent))
-
-import vibrobed  # noqa: E402
-from vibrobed import ContactParameters, Container, Simulation  # noqa: E402
-from vibrobed.engines.soft.preparation import place_grains, settle  # noqa: E402
-
-D0, A0, ALPHA, EPS, G = 2.0, 1.1, 2.0, 0.9, 1.0
-
-
-def shaking_dt(t_c: float) -> tuple[float, int]:
-    omega = math.sqrt(ALPHA * G / A0)
-    period = 2 * math.pi / omega
-    n = 20 * math.ceil(period / (t_c / 50) / 20)
-    return period / n, n
-
-
-def hex_bed(n: int, width: float) -> np.ndarray:
-    """A hexagonal bed at rest: grains 1.001 d0 apart in rows √3/2 of that apart."""
-    s = 1.001 * D0
-    per_row = int((width - D0 - 0.5 * s) / s) + 1
-    pos = []
-    r = 0
-    while len(pos) < n:
-        off = 0.5 * s if r % 2 else 0.0
-        for k in range(per_row):
-            if len(pos) == n:
-                break
-            pos.append((0.5 * D0 + off + k * s, 0.5 * D0 + r * s * math.sqrt(3) / 2))
-        r += 1
-    return np.array(pos)
+import vibrobed
+from benchmarks.paper_bed import A0, ALPHA, D0, EPS, G, hex_bed, settled_bed, shaking_dt
+from benchmarks.validation.lammps_reference import lammps_available, run_lammps
+from vibrobed import ContactParameters, Container, Simulation
 
 
 def settled_paper_bed(t_c: float, seed: int = 1) -> np.ndarray:
-    width = 13 * D0
-    p = ContactParameters.from_restitution(EPS, t_c)
-    sim = Simulation(place_grains(100, width, D0, seed), contact=p, container=Container(width), dt=t_c / 50)
-    settle(sim, max_time=500)
-    return sim.positions
+    """The paper's bed settled with the paper's contact law at contact time ``t_c`` [cs]."""
+    return settled_bed(ContactParameters.from_restitution(EPS, t_c), t_c, seed)
 
 
 def time_vibrobed(positions: np.ndarray, width: float, t_c: float, steps: int, integrator: str) -> dict:
@@ -102,8 +71,6 @@ def time_vibrobed(positions: np.ndarray, width: float, t_c: float, steps: int, i
 
 
 def time_lammps(positions: np.ndarray, width: float, t_c: float, steps: int) -> dict:
-    from lammps_reference import run_lammps
-
     r = run_lammps(len(positions), t_c, alpha=ALPHA, eps=EPS, steps=steps, settle_cs=0.0,
                    width_d0=width / D0, positions=positions)
     return {"us_per_step": r["us_per_step"], "psps": r["particle_steps_per_s"], "steps": steps, "h_cm": r["h_cm"]}
@@ -113,8 +80,6 @@ def lammps_ok(enabled: bool) -> bool:
     if not enabled:
         return False
     try:
-        from lammps_reference import lammps_available
-
         return lammps_available()
     except Exception:
         return False

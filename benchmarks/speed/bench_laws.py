@@ -1,8 +1,8 @@
 """Speed of vibrobed's contact laws, side by side with LAMMPS (and with an older vibrobed).
 
-    python benchmarks/bench_laws.py                        # 5 repeats, 100 000 steps each
-    python benchmarks/bench_laws.py --repeats 3 --steps 50000
-    python benchmarks/bench_laws.py --old-src /path/to/old/checkout/src   # before/after of the paper model
+    python -m benchmarks.speed.bench_laws                        # 5 repeats, 100 000 steps each
+    python -m benchmarks.speed.bench_laws --repeats 3 --steps 50000
+    python -m benchmarks.speed.bench_laws --old-src /path/to/old/checkout/src   # before/after of the paper model
 
 All on the paper's bed (N = 100, L = 13 d0, α = 2, ε = 0.9, A0 = 1.1 mm) at t_c = 0.01 cs,
 dt = t_c/50 rounded to whole steps per period, shaking phase only, single-threaded
@@ -14,7 +14,7 @@ alternating inside every repeat, so that drifts of a shared machine hit all alik
    there, the same bed from an .npz), LAMMPS ``pair gran/hooke`` and LAMMPS
    ``pair granular`` with the same model (hooke / linear_nohistory / velocity damping).
 2. Each new law vs LAMMPS ``pair granular`` with the same model (the mapping of
-   ``lammps_laws.py``), each from its own bed settled by vibrobed with that law;
+   ``benchmarks/validation/lammps_laws.py``), each from its own bed settled by vibrobed with that law;
    walton_braun has no LAMMPS counterpart (vibrobed only).
 3. The cost of friction history and rotation (vibrobed, generic path): linear with
    friction (μ = 0.5), with rotation, with both, vs plain linear through the generic
@@ -45,21 +45,11 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE))
+# no vibrobed at module level: the --worker mode imports this module under an older vibrobed
+from benchmarks.paper_bed import A0, ALPHA, D0, EPS, WIDTH, G, settled_bed, shaking_dt  # noqa: E402
 
-D0, A0, ALPHA, EPS, G = 2.0, 1.1, 2.0, 0.9, 1.0
-WIDTH = 13 * D0
+REPO = Path(__file__).resolve().parents[2]  # the worker runs as ``python -m`` from here
 T_C = 0.01
-
-
-def shaking_dt(t_c: float) -> tuple[float, int]:
-    import math  # noqa: PLC0415
-
-    omega = math.sqrt(ALPHA * G / A0)
-    period = 2 * math.pi / omega
-    n = 20 * math.ceil(period / (t_c / 50) / 20)
-    return period / n, n
 
 
 def time_vibrobed(bed, contact, steps: int, diameters=None, still: bool = False, stats: dict | None = None) -> float:
@@ -108,8 +98,8 @@ def _worker(argv) -> int:
 
 def time_old(old_src: str, bed_file: str, steps: int) -> float:
     env = {**os.environ, "PYTHONPATH": old_src}
-    out = subprocess.run([sys.executable, __file__, "--worker", bed_file, str(steps)], env=env, capture_output=True,
-                         text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "benchmarks.speed.bench_laws", "--worker", bed_file, str(steps)],
+                         env=env, cwd=REPO, capture_output=True, text=True, check=True).stdout
     r = json.loads(out.strip().splitlines()[-1])
     if not r["file"].startswith(str(Path(old_src).resolve())) and not r["file"].startswith(old_src):
         raise RuntimeError(f"the old-engine worker imported {r['file']}, not {old_src}")
@@ -117,14 +107,14 @@ def time_old(old_src: str, bed_file: str, steps: int) -> float:
 
 
 def time_lammps_hooke(bed, steps: int) -> float:
-    from lammps_reference import run_lammps  # noqa: PLC0415
+    from benchmarks.validation.lammps_reference import run_lammps  # noqa: PLC0415
 
     r = run_lammps(len(bed), T_C, alpha=ALPHA, eps=EPS, steps=steps, settle_cs=0.0, width_d0=WIDTH / D0, positions=bed)
     return r["us_per_step"]
 
 
 def time_lammps_granular(bed, cm, steps: int) -> float:
-    from lammps_laws import LammpsBed  # noqa: PLC0415
+    from benchmarks.validation.lammps_granular import LammpsBed  # noqa: PLC0415
 
     dt, _ = shaking_dt(T_C)
     b = LammpsBed(cm, bed, None, None, width=WIDTH, dt=dt, alpha=ALPHA)
@@ -133,15 +123,6 @@ def time_lammps_granular(bed, cm, steps: int) -> float:
     us = (time.perf_counter() - t0) / steps * 1e6
     b.close()
     return us
-
-
-def settled(cm, seed: int = 1):
-    from vibrobed import Container, Simulation  # noqa: PLC0415
-    from vibrobed.engines.soft.preparation import place_grains, settle  # noqa: PLC0415
-
-    sim = Simulation(place_grains(100, WIDTH, D0, seed), contact=cm, container=Container(WIDTH), dt=T_C / 50)
-    settle(sim, max_time=500)
-    return sim.positions
 
 
 def main(argv=None) -> int:
@@ -156,10 +137,9 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     skip = set(filter(None, a.skip.split(",")))
 
-    from lammps_laws import MODELS, contact_model  # noqa: PLC0415
-    from lammps_reference import lammps_available  # noqa: PLC0415
-
     import vibrobed  # noqa: PLC0415
+    from benchmarks.validation.lammps_granular import MODELS, contact_model  # noqa: PLC0415
+    from benchmarks.validation.lammps_reference import lammps_available  # noqa: PLC0415
     from vibrobed import ContactParameters  # noqa: PLC0415
     from vibrobed.contact.model import ContactModel  # noqa: PLC0415
 
@@ -172,9 +152,7 @@ def main(argv=None) -> int:
     med = statistics.median
 
     if "paper" not in skip:
-        from bench import settled_paper_bed  # noqa: PLC0415
-
-        bed = settled_paper_bed(T_C)
+        bed = settled_bed(ContactParameters.from_restitution(EPS, T_C), T_C)
         p = ContactParameters.from_restitution(EPS, T_C)
         rows: dict[str, list[float]] = {"vibrobed (this)": []}
         with tempfile.TemporaryDirectory() as tmp:
@@ -211,7 +189,7 @@ def main(argv=None) -> int:
         for name in names:
             cm = contact_model(name, T_C) if name in MODELS else ContactModel(law="walton_braun", restitution=EPS,
                                                                                contact_time=T_C)
-            bed = settled(cm)
+            bed = settled_bed(cm, T_C)
             time_vibrobed(bed, cm, 2000)
             v, lm = [], []
             for _ in range(a.repeats):
@@ -225,9 +203,7 @@ def main(argv=None) -> int:
             sys.stdout.flush()
 
     if "cost" not in skip:
-        from bench import settled_paper_bed  # noqa: PLC0415
-
-        bed = settled_paper_bed(T_C)
+        bed = settled_bed(ContactParameters.from_restitution(EPS, T_C), T_C)
         n = len(bed)
         eq = np.full(n, D0)
         cases = [

@@ -1,15 +1,22 @@
 """Where one Gear-5 step of the paper's bed spends its time (N = 100, t_c = 0.01 cs, α = 2).
 
-    python benchmarks/profile_step.py
+    python -m benchmarks.speed.profile_step [T_C]
 
 Each phase of a step is timed on its own, repeated in a compiled loop over the
 state of a shaken bed, and compared with the whole step (``Simulation.advance``).
+
+It profiles the engine's own kernels, so it reaches past vibrobed's public API: the
+Gear pass (``_CORRECT_PREDICT``, ``_CORRECT_OBS_PREDICT`` of
+``vibrobed.engines.soft.kernels.integrators``), the vectorised force law
+(``_pair_contact_forces`` of ``...kernels.forces``) and a simulation's kernel state
+(``Simulation._lists``, ``._params``, ``._acc``). They are imported in one marked
+block and read in :func:`kernel_state`; the script breaks when the engine renames them.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
-import sys
 import time
 
 import numpy as np
@@ -17,10 +24,14 @@ from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
 from vibrobed.engines.soft.kernels import REPORT
-from vibrobed.engines.soft.kernels.forces import _pair_contact_forces, collect_contacts, gather_contacts, scatter_contacts, wall_forces
+from vibrobed.engines.soft.kernels.forces import collect_contacts, gather_contacts, scatter_contacts, wall_forces
 from vibrobed.engines.soft.kernels.fpenv import ftz_enter, ftz_exit
-from vibrobed.engines.soft.kernels.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT, OBS_EVERY
+from vibrobed.engines.soft.kernels.integrators import OBS_EVERY
 from vibrobed.engines.soft.preparation import place_grains, settle
+
+# engine internals, not public API (see the module's docstring)
+from vibrobed.engines.soft.kernels.forces import _pair_contact_forces  # isort: skip
+from vibrobed.engines.soft.kernels.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT  # isort: skip
 
 REPS = 100_000
 
@@ -71,8 +82,16 @@ def _scatter(ax, az, pi, pj, m, touching, buf, reps):
         scatter_contacts(ax, az, pi, pj, touching, m, buf)
 
 
-def main() -> None:
-    t_c, width = float(sys.argv[1]) if len(sys.argv) > 1 else 0.01, 26.0
+def kernel_state(sim: Simulation):
+    """The kernel state of ``sim`` (engine internals): its neighbour lists, its parameter record and
+    its acceleration buffer (a copy)."""
+    return sim._lists, sim._params, sim._acc.copy()
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("t_c", type=float, nargs="?", default=0.01, help="contact time [cs] (default 0.01)")
+    t_c, width = ap.parse_args(argv).t_c, 26.0
     p = ContactParameters.from_restitution(0.9, t_c)
     sim = Simulation(place_grains(100, width, 2.0, 1), contact=p, container=Container(width), dt=t_c / 50)
     settle(sim, max_time=300)
@@ -88,17 +107,16 @@ def main() -> None:
         whole.append((time.perf_counter() - t0) / n * 1e6)
     g = sim.g.copy()
     x, z, vx, vz = g[0, 0], g[0, 1], g[1, 0] / sim.dt, g[1, 1] / sim.dt
-    ls = sim._lists
+    ls, params, acc = kernel_state(sim)
     pi, pj, npairs = ls.pi, ls.pj, int(ls.n_pairs[0])
     touching = np.zeros(pi.size, dtype=np.int64)
     mask = np.zeros(pi.size, dtype=np.uint8)
     buf = np.zeros((4, pi.size))
     work = np.zeros_like(buf)
-    acc = sim._acc.copy()
     m = _collect(x, z, pi, pj, npairs, touching, mask, 1)
     phases = {
-        "Gear correct+predict sweep (field)": lambda r: _gear_sweeps(g.copy(), acc.copy(), ls.ref, sim._params, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
-        "wall forces (candidates)": lambda r: _walls(x, z, vx, vz, acc[0], acc[1], ls.cand, ls.wall_counts, sim._params, r),
+        "Gear correct+predict sweep (field)": lambda r: _gear_sweeps(g.copy(), acc.copy(), ls.ref, params, np.zeros(4), 0.5 * sim.dt**2, 1 / sim.dt, r),
+        "wall forces (candidates)": lambda r: _walls(x, z, vx, vz, acc[0], acc[1], ls.cand, ls.wall_counts, params, r),
         "pair test + collect contacts": lambda r: _collect(x, z, pi, pj, npairs, touching, mask, r),
         "gather contacts": lambda r: _gather(x, z, vx, vz, pi, pj, m, touching, buf, np.zeros(1, REPORT), r),
         "force law (vectorised)": lambda r: _law(buf, work, m, p.spring_per_mass, p.normal_dissipation, r),

@@ -1,13 +1,13 @@
-"""Where vibrobed's Gear-5 at dt = t_c/50 parts from LAMMPS for hertz+fric+rot (issue 9).
+"""Where vibrobed's Gear-5 at dt = t_c/50 parts from LAMMPS for hertz+fric+rot (Hertz with friction and rotation).
 
-    python benchmarks/friction_dt_study.py                 # both sections
-    python benchmarks/friction_dt_study.py --only twobody  # needs LAMMPS (see lammps_laws.py)
-    python benchmarks/friction_dt_study.py --only walls    # vibrobed alone
+    python -m benchmarks.studies.friction_dt_study                 # both sections
+    python -m benchmarks.studies.friction_dt_study --only twobody  # needs LAMMPS (see validation/lammps_laws.py)
+    python -m benchmarks.studies.friction_dt_study --only walls    # vibrobed alone
 
 * ``twobody``: one grain onto the left (side) wall, v_n = 1, v_t = 4 mm/cs, no gravity, t_c = 0.1 cs:
   Δv_t/v_n against dt for vibrobed Gear-5, vibrobed Verlet and LAMMPS (the oblique checks of
-  ``lammps_laws.py --only twobody`` use the bottom wall and dt = t_c/2000).
-* ``walls``: the bed of ``lammps_laws.py --only beds`` (seeds 1,2,3, 20 + 180 periods) in vibrobed
+  ``benchmarks.validation.lammps_laws --only twobody`` use the bottom wall and dt = t_c/2000).
+* ``walls``: the bed of ``benchmarks.validation.lammps_laws --only beds`` (seeds 1,2,3, 20 + 180 periods) in vibrobed
   alone with the side walls' dashpot factor 1, 5 and 20 (the paper's): J for Gear-5 and Verlet
   at dt = t_c/50 and Gear-5 at t_c/200.
 """
@@ -20,50 +20,33 @@ import os
 import statistics
 import sys
 from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-import lammps_laws as L  # noqa: E402
-
-from vibrobed import Container, Simulation  # noqa: E402
-from vibrobed.contact.model import ContactModel  # noqa: E402
+from benchmarks.paper_bed import settled_bed
+from benchmarks.validation.lammps_granular import contact_model
+from benchmarks.validation.lammps_laws import collide, shake
+from benchmarks.validation.lammps_reference import lammps_available
 
 NAME = "hertz+fric+rot"
 T_C = 0.1
-
-
-class _VBIntegrator(L._VB):
-    """lammps_laws' two-body vibrobed body with a chosen integrator."""
-
-    integrator = "gear5"
-
-    def __init__(self, cm, positions, velocities, omegas, *, width, dt, gravity=0.0, **_):
-        self.sim = Simulation(positions, velocities, contact=cm, container=Container(width), dt=dt, gravity=gravity,
-                              angular_velocities=omegas if cm.rotation else None, skin=0.3 * L.D0,
-                              integrator=self.integrator)
 
 
 def section_twobody(fractions=(50.0, 100.0, 200.0, 500.0, 2000.0)) -> None:
     print(f"\n## {NAME}, t_c = {T_C} cs: one grain onto the side wall (v_n = 1, v_t = 4 mm/cs, no gravity); "
           "Δv_t/v_n of the centre")
     print(f"{'dt':>12} {'vibrobed gear5':>15} {'vibrobed verlet':>16} {'LAMMPS':>10}")
-    cm = L.contact_model(NAME, T_C)
-    L._VB = _VBIntegrator
+    cm = contact_model(NAME, T_C)
     for frac in fractions:
         row = []
         for code, integ in (("vibrobed", "gear5"), ("vibrobed", "verlet"), ("lammps", "gear5")):
-            _VBIntegrator.integrator = integ
-            row.append(L._collide(code, cm, "side", 1.0, tangential=4.0, dt_fraction=frac)["dvt_over_vn"])
+            row.append(collide(code, cm, "side", 1.0, tangential=4.0, dt_fraction=frac, integrator=integ)["dvt_over_vn"])
         print(f"{'t_c/' + format(frac, 'g'):>12} {row[0]:15.4f} {row[1]:16.4f} {row[2]:10.4f}", flush=True)
 
 
 def _bed_job(args):
     wall_factor, integrator, fraction, seed = args
-    L.contact_model = lambda name, t_c: ContactModel(restitution=L.EPS, contact_time=t_c, wall_factor=wall_factor,
-                                                     **L.MODELS[name])
-    bed = L.settled_bed(NAME, T_C, seed)
-    return L.shake("vibrobed", NAME, T_C, bed, 20, 180, integrator, fraction)["J"]
+    cm = contact_model(NAME, T_C, wall_factor=wall_factor)
+    bed = settled_bed(cm, T_C, seed)
+    return shake("vibrobed", cm, bed, 20, 180, integrator, fraction)["J"]
 
 
 def section_walls(factors=(1.0, 5.0, 20.0), seeds=(1, 2, 3), workers=2) -> None:
@@ -86,7 +69,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     if a.only in (None, "twobody"):
-        if not L.lammps_available():
+        if not lammps_available():
             print("lammps is not available (pip install lammps mpich)")
             return 1
         section_twobody()

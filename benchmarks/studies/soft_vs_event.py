@@ -1,30 +1,20 @@
-"""Soft against event-driven (issue 10): agreement of J, h_cm, v0, σ as t_c falls, and the cost per period.
+"""Soft against event-driven: does the soft bed approach the hard-disk bed as t_c falls?
 
-    python benchmarks/bench_event.py agree [--periods 20 --transient 5 --seeds 3 --jobs 2 --prep DIR]
+    python -m benchmarks.studies.soft_vs_event agree [--periods 20 --transient 5 --seeds 3 --jobs 2 --prep DIR]
         [--tcs 0.0316,0.01,0.00316,0.001 --alphas 2,3 --wall-factor 20 --tangential-ratio 1
          --wall-tangential-factor F --no-resting --tc-factor F]
-    python benchmarks/bench_event.py speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
-    python benchmarks/bench_event.py scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
-        --tcs 0.001 --alphas 2]
-    python benchmarks/bench_event.py long [--periods 180 --transient 20 --seeds 2 --tcs 0.001,0.00001
-        --alphas 1.2,2,3,6 --prep DIR]
-    python benchmarks/bench_event.py phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
+    python -m benchmarks.studies.soft_vs_event phase [--periods 20 --transient 5 --seeds 3 --tcs 0.01,0.001 --alphas 2
         --prep DIR --figure PNG]
+    python -m benchmarks.studies.soft_vs_event long [--periods 180 --transient 20 --seeds 2 --tcs 0.001,0.00001
+        --alphas 1.2,2,3,6 --prep DIR]
+
+The hard-disk limit of the soft model: ``docs/event-engine.md``. The cost of the two engines (per period, and
+against N): ``benchmarks.speed.bench_event``.
 
 ``agree``: the paper's bed (N = 100, ε = 0.9, wall factor 20) at t_c = 0.0316, 0.01, 0.00316, 0.001 cs and
 α = 2, 3, soft and event engines, seeds 0..k-1; prints mean ± s.e. over seeds per engine and
 z = (event − soft)/sqrt(se_e² + se_s²). The soft engine prepares its bed at t_c, the event engine takes the soft
 bed at max(t_c, 0.01 cs) (``event_prepare_contact_time``). Shorter than the paper's 180 periods.
-
-``speed``: wall time per period of the shaking (preparation excluded) and events/s, soft against event at
-t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 cs (α = 2, seeds 0..k-1; the
-median over the seeds, since the collisions per period vary from period to period), one after the other in one
-process, so the figures share the machine's state. ``--prep DIR`` keeps the prepared beds (shared by both).
-
-``scale``: the event engine at N = 100, 1000, 10⁴ with the paper's bed depth (N/100 · 13 d0 wide, about 7.7
-layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft bed's settling at 0.01 cs and
-its separation into hard disks, timed on its own), and of the shaking per period, collisions per period, events/s
-and µs per collision (O(log N) per event: the heap; the cells keep every search local).
 
 ``long``: whole runs of the paper's length (20 + 180 periods, N = 100) on a grid of α, t_c and seeds, each
 reported as finished (its wall time, J, v0) or stopped (the error): late in a run the clock's round-off is
@@ -48,29 +38,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import tempfile
+import time
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-OBS = ("J", "h_cm", "v0", "sigma")
-
-
-def one(args):
-    from vibrobed.config import RunConfig
-    from vibrobed.runner.protocol import run
-
-    engine, tc, alpha, seed, periods, transient, prep, *extra = args
-    extra = dict(extra[0]) if extra else {}
-    if "event_tc_factor" in extra:  # the TC model's duration, a multiple of the run's t_c
-        extra["event_tc_time"] = extra.pop("event_tc_factor") * tc
-    c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
-                  **extra)
-    r = run(c, prepared_dir=prep)
-    s = r.summary
-    shake = s["steps"] / s["steps_per_s"]
-    return (engine, tc, alpha, seed, {k: s[k] for k in OBS}, shake / (periods + transient), s["events"],
-            s["tc_elastic_fraction"], s["rest_fraction"])
+from benchmarks.protocol_runs import OBS, prepared_dir, run_summary
+from vibrobed.config import RunConfig
+from vibrobed.runner.protocol import run
 
 
 def agree(a) -> None:
@@ -82,12 +57,12 @@ def agree(a) -> None:
         extra["event_resting"] = False
     if a.tc_factor is not None:
         extra["event_tc_factor"] = a.tc_factor
-    with _prep_dir(a) as prep:
+    with prepared_dir(a.prep) as prep:
         jobs = [(e, tc, al, sd, a.periods, a.transient, prep, extra) for tc in tcs for al in alphas
                 for sd in range(a.seeds) for e in ("soft", "event")]
         jobs.sort(key=lambda j: (j[1], j[0]))  # the costly soft runs at small t_c last, preparations shared
         with ProcessPoolExecutor(a.jobs) as pool:
-            res = list(pool.map(one, jobs))
+            res = list(pool.map(run_summary, *zip(*jobs)))
     wtf = "" if a.wall_tangential_factor is None else f", side walls' D~_t/D_t {a.wall_tangential_factor:g}"
     wtf += ", event: TC model alone" if a.no_resting else ""
     wtf += "" if a.tc_factor is None else f", event: TC duration {a.tc_factor:g} t_c"
@@ -97,43 +72,22 @@ def agree(a) -> None:
     print(f"{'t_c':>8} {'alpha':>5} {'obs':>6} {'soft':>17} {'event':>17} {'z':>6}   TC elastic share, rest share, collisions/period")
     for tc in tcs:
         for al in alphas:
-            rows = {e: [r for r in res if r[0] == e and r[1] == tc and r[2] == al] for e in ("soft", "event")}
+            rows = {e: [r for r in res if r.engine == e and r.contact_time == tc and r.alpha == al]
+                    for e in ("soft", "event")}
             for k in OBS:
                 m, se = {}, {}
                 for e in ("soft", "event"):
-                    v = np.array([r[4][k] for r in rows[e]])
+                    v = np.array([r.obs[k] for r in rows[e]])
                     m[e], se[e] = v.mean(), v.std(ddof=1) / math.sqrt(v.size) if v.size > 1 else math.nan
                 z = (m["event"] - m["soft"]) / math.sqrt(se["event"] ** 2 + se["soft"] ** 2)
                 extra = ""
                 if k == "J":
-                    fr = np.mean([r[7] for r in rows["event"]])
-                    evp = np.mean([r[6] for r in rows["event"]]) / (a.periods + a.transient)
-                    rs = np.mean([r[8] for r in rows["event"]])
+                    fr = np.mean([r.tc_elastic_fraction for r in rows["event"]])
+                    evp = np.mean([r.events for r in rows["event"]]) / (a.periods + a.transient)
+                    rs = np.mean([r.rest_fraction for r in rows["event"]])
                     extra = f"   {fr:.3f}, {rs:.3f}, {evp:.3g}"
                 print(f"{tc:>8g} {al:>5g} {k:>6} {m['soft']:>9.4g} ± {se['soft']:<6.2g} {m['event']:>9.4g} ± "
                       f"{se['event']:<6.2g} {z:>6.2f}{extra}")
-
-
-def speed(a) -> None:
-    print(f"wall time per period of the shaking (alpha = 2, {a.transient} + {a.periods} periods, N = 100; median over "
-          f"seeds 0..{a.seeds - 1})")
-    print(f"{'t_c':>8} {'soft s/period':>14} {'event s/period':>15} {'soft/event':>11} {'events/period':>14} "
-          f"{'events/s':>10} {'TC share':>9} {'rest share':>10}")
-    per = a.periods + a.transient
-    with _prep_dir(a) as prep:
-        for tc in (0.01, 0.00316, 0.001, 0.0001, 0.00001):
-            soft = [one(("soft", tc, 2.0, sd, a.periods, a.transient, prep)) for sd in range(a.seeds)] if tc >= 0.001 else []
-            ev = [one(("event", tc, 2.0, sd, a.periods, a.transient, prep)) for sd in range(a.seeds)]
-            t_ev = float(np.median([r[5] for r in ev]))
-            n_ev = float(np.median([r[6] / per for r in ev]))
-            rate = float(np.median([r[6] / per / r[5] for r in ev]))
-            tcf = float(np.median([r[7] for r in ev]))
-            rest = float(np.median([r[8] for r in ev]))
-            t_soft = float(np.median([r[5] for r in soft])) if soft else math.nan
-            ratio = f"{t_soft / t_ev:>11.3g}" if soft else f"{'-':>11}"
-            s_soft = f"{t_soft:>14.4g}" if soft else f"{'-':>14}"
-            print(f"{tc:>8g} {s_soft} {t_ev:>15.4g} {ratio} {n_ev:>14.4g} {rate:>10.3g} {tcf:>9.3f} {rest:>10.3f}",
-                  flush=True)
 
 
 NB = 40  # phase bins (and frames) per period
@@ -143,8 +97,6 @@ WALL_NEAR = 1e-3  # a grain within this many d0 of a side wall counts as touchin
 def profile(args):
     """One run's phase profile: (NB, 5) bins of h_cm, V_z, lowest gap, grains at a side wall, external impulse per
     grain; and the external impulse per grain and period while the bed rises off the bottom."""
-    from vibrobed.config import RunConfig
-    from vibrobed.runner.protocol import run
 
     engine, tc, alpha, seed, periods, transient, prep, wtf = args
     c = RunConfig(engine=engine, contact_time=tc, alpha=alpha, seed=seed, periods=periods, transient=transient,
@@ -202,7 +154,7 @@ def phase(a) -> None:
     tcs = tuple(float(x) for x in a.tcs.split(","))
     alphas = tuple(float(x) for x in a.alphas.split(","))
     cases = [(e, f) for f in (None, 0.0) for e in ("soft", "event")]
-    with _prep_dir(a) as prep:
+    with prepared_dir(a.prep) as prep:
         jobs = [(e, tc, al, sd, a.periods, a.transient, prep, f) for tc in tcs for al in alphas
                 for e, f in cases for sd in range(a.seeds)]
         with ProcessPoolExecutor(a.jobs) as pool:
@@ -265,56 +217,7 @@ def _phase_figure(path, curves, tc, alpha) -> None:
     print(f"\nfigure: {path}")
 
 
-def scale(a) -> None:
-    import time
-
-    from vibrobed.config import RunConfig
-    from vibrobed.engines.event.simulation import hard_rest_state
-    from vibrobed.runner.protocol import Runner
-
-    ns = tuple(int(x) for x in a.grains.split(","))
-    tcs = tuple(float(x) for x in a.tcs.split(","))
-    alphas = tuple(float(x) for x in a.alphas.split(","))
-    print(f"event engine against N (seed 0, width N/100 * 13 d0, {a.transient} + {a.periods} periods)")
-    print(f"{'N':>7} {'width':>6} {'alpha':>5} {'t_c':>7} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
-          f"{'events/s':>9} {'us/collision':>12} {'rest share':>10}", flush=True)
-    warm = Runner(RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=1, transient=0,
-                            settle_time=50.0, compaction_taps=2))
-    warm.prepare()
-    warm.advance_period()  # the kernels compiled (or loaded from numba's cache) before any timing
-    with _prep_dir(a) as prep:
-        for n, al, tc in ((n, al, tc) for n in ns for al in alphas for tc in tcs):
-            c = RunConfig(engine="event", contact_time=tc, n_grains=n, width=13.0 * n / 100, alpha=al, seed=0,
-                          periods=a.periods, transient=a.transient)
-            r = Runner(c)
-            t0 = time.perf_counter()
-            r.prepare(prep)
-            t_prep = time.perf_counter() - t0
-            soft = Runner(c.replace(engine="soft", contact_time=0.01))
-            soft.prepare(prep)  # the same settled bed, from the cache
-            t0 = time.perf_counter()
-            hard_rest_state(soft.sim.positions, c.diameter * (1.0 - c.event_core_slack), r.width,
-                            0.5 * c.gravity * c.contact_time**2)
-            t_sep = time.perf_counter() - t0
-            settle = r.settle_seconds if r.settle_seconds else t_prep - t_sep
-            ev0 = r.sim.collisions
-            t0 = time.perf_counter()
-            while not r.done():
-                r.advance_period()
-            wall = time.perf_counter() - t0
-            per = a.periods + a.transient
-            nev = r.sim.collisions - ev0
-            print(f"{n:>7} {c.width:>6g} {al:>5g} {tc:>7g} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
-                  f"{nev / wall:>9.3g} {1e6 * wall / nev:>12.3g} {r.sim.rests / max(1, r.sim.collisions):>10.3f}",
-                  flush=True)
-
-
 def _long_one(args):
-    import time
-
-    from vibrobed.config import RunConfig
-    from vibrobed.runner.protocol import run
-
     al, tc, sd, periods, transient, prep = args
     t0 = time.perf_counter()
     try:
@@ -331,43 +234,30 @@ def long(a) -> None:
     alphas = tuple(float(x) for x in a.alphas.split(","))
     print(f"event engine, whole runs (N = 100, {a.transient} + {a.periods} periods)")
     print(f"{'alpha':>5} {'t_c':>7} {'seed':>4} {'periods':>7}")
-    with _prep_dir(a) as prep:
+    with prepared_dir(a.prep) as prep:
         jobs = [(al, tc, sd, a.periods, a.transient, prep) for al in alphas for tc in tcs for sd in range(a.seeds)]
         with ProcessPoolExecutor(a.jobs) as pool:
             for line in pool.map(_long_one, jobs):
                 print(line, flush=True)
 
 
-def _prep_dir(a):
-    import contextlib
-    from pathlib import Path
-
-    if a.prep:
-        Path(a.prep).mkdir(parents=True, exist_ok=True)
-        return contextlib.nullcontext(a.prep)
-    return tempfile.TemporaryDirectory()
-
-
 # per mode: the function, and its defaults of periods, transient periods, contact times and accelerations
 MODES = {
     "agree": (agree, 20, 5, "0.0316,0.01,0.00316,0.001", "2,3"),
-    "speed": (speed, 4, 1, None, None),
     "phase": (phase, 20, 5, "0.01,0.001", "2"),
-    "scale": (scale, 3, 1, "0.001", "2"),
     "long": (long, 180, 20, "0.001,0.00001", "1.2,2,3,6"),
 }
 
 
-def main() -> None:
+def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("what", choices=tuple(MODES))
-    p.add_argument("--grains", default="100,1000,10000", help="scale: numbers of grains")
     p.add_argument("--periods", type=int, default=None)
     p.add_argument("--transient", type=int, default=None)
     p.add_argument("--seeds", type=int, default=3)
-    p.add_argument("--jobs", type=int, default=2)
-    p.add_argument("--tcs", default=None, help="agree, phase, scale: contact times [cs] (defaults: MODES)")
-    p.add_argument("--alphas", default=None, help="agree, phase, scale: accelerations (defaults: MODES)")
+    p.add_argument("--jobs", type=int, default=2, help="runs at once (processes)")
+    p.add_argument("--tcs", default=None, help="contact times [cs] (defaults: MODES)")
+    p.add_argument("--alphas", default=None, help="accelerations (defaults: MODES)")
     p.add_argument("--wall-factor", type=float, default=20.0, help="agree: the side walls' dissipation factor")
     p.add_argument("--tangential-ratio", type=float, default=1.0, help="agree: D_t/D_n (0: no tangential friction)")
     p.add_argument("--wall-tangential-factor", type=float, default=None,
@@ -376,7 +266,7 @@ def main() -> None:
     p.add_argument("--tc-factor", type=float, default=None, help="agree: the event runs' TC duration in units of t_c")
     p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
-    a = p.parse_args()
+    a = p.parse_args(argv)
     fn, periods, transient, tcs, alphas = MODES[a.what]
     a.periods = a.periods or periods
     a.transient = transient if a.transient is None else a.transient

@@ -1,7 +1,7 @@
 """Compare two full reproductions point by point: did an engine change alter the physics?
 
     git worktree add /tmp/v01 cbec756        # the reproduction made by vibrobed 0.1.0
-    python benchmarks/compare_reproductions.py /tmp/v01/docs/paper docs/paper
+    python -m benchmarks.validation.compare_reproductions /tmp/v01/docs/paper docs/paper
 
 Runs of two engine versions are not bit-identical (the order of floating-point
 operations differs, and the dynamics are chaotic), so they are compared statistically:
@@ -48,8 +48,8 @@ def mean_se(values: list[float]) -> tuple[float, float]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("old", type=Path)
-    ap.add_argument("new", type=Path)
+    ap.add_argument("old", type=Path, help="the older reproduction's directory (holding fig1/sweep.csv, ...)")
+    ap.add_argument("new", type=Path, help="the newer one's")
     a = ap.parse_args(argv)
     old, new = load(a.old), load(a.new)
     keys = sorted(set(old) & set(new))

@@ -3,12 +3,16 @@
 Optional benchmark only: nothing in ``vibrobed`` imports this file and this
 file does not import ``vibrobed``.  It needs the PyPI packages ``lammps`` and
 ``mpich`` (the LAMMPS wheel links against ``libmpi.so.12``, which the
-``mpich`` wheel puts in ``<venv>/lib``), e.g.::
+``mpich`` wheel puts in ``<venv>/lib``), e.g., from the repository root::
 
-    python3 -m venv /work/lammps-venv
-    /work/lammps-venv/bin/pip install lammps mpich numpy
-    LD_LIBRARY_PATH=/work/lammps-venv/lib OMP_NUM_THREADS=1 \\
-        /work/lammps-venv/bin/python benchmarks/lammps_reference.py
+    python3 -m venv <venv>
+    <venv>/bin/pip install lammps mpich numpy
+    LD_LIBRARY_PATH=<venv>/lib OMP_NUM_THREADS=1 \\
+        <venv>/bin/python -m benchmarks.validation.lammps_reference [REPEATS]
+
+``benchmarks.speed.bench`` and ``benchmarks.speed.bench_laws`` time vibrobed beside it
+(:func:`run_lammps`), and ``benchmarks.validation.lammps_granular`` builds its LAMMPS
+instances with :func:`new_lammps`.
 
 Units: length mm, time cs (0.01 s), mass m0 = 1, g = 1 mm/cs^2 (LAMMPS
 ``units lj`` used as a plain dimensionless system).
@@ -26,6 +30,7 @@ omega = sqrt(alpha*g/A0), A0 = 1.1 mm.
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import sys
@@ -63,7 +68,9 @@ def _preload_libmpi() -> bool:
     return False
 
 
-def _new_lammps():
+def new_lammps():
+    """A LAMMPS instance without log file or screen output (loads ``libmpi.so.12`` from the
+    environment's ``lib`` if the loader cannot find it)."""
     from lammps import lammps  # noqa: PLC0415  (optional dependency)
 
     try:
@@ -77,7 +84,7 @@ def _new_lammps():
 def lammps_available() -> bool:
     """True if the ``lammps`` module imports and can create an instance."""
     try:
-        lmp = _new_lammps()
+        lmp = new_lammps()
     except Exception:  # ImportError, OSError (missing libmpi), ...
         return False
     try:
@@ -152,7 +159,7 @@ def run_lammps(
     # minimum, so the lid is never hit and the binned region stays small.
     y_hi = y_top_init + 20.0 * D0
 
-    lmp = _new_lammps()
+    lmp = new_lammps()
     try:
         cmds = [
             "units lj",
@@ -240,8 +247,9 @@ def _median_run(repeats: int, **kw) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    repeats = int(argv[0]) if argv else 3
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("repeats", type=int, nargs="?", default=3, help="runs per case; the median is printed (default 3)")
+    repeats = ap.parse_args(argv).repeats
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     if not lammps_available():
         print("lammps is not available (pip install lammps mpich; set LD_LIBRARY_PATH to <venv>/lib)")

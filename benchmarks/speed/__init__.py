@@ -1,0 +1,1 @@
+"""Speed benchmarks: vibrobed's cost per step or per period, against LAMMPS and older vibrobeds."""

@@ -1,0 +1,1 @@
+"""Validation: vibrobed against independent codes (LAMMPS) and one reproduction against another."""
