@@ -1,7 +1,8 @@
 """Run configuration: one frozen, validated record of everything that defines a run.
 
-Units are the paper's: mm, cs (0.01 s), grain mass m0 = 1, so g = 1 mm/cs². Every field
-has a default taken from the paper or from the choices of docs/model.md ("How we read the
+Units are the paper's: mm, cs (0.01 s), grain mass m0 = 1, so g = 1 mm/cs². Dimensional
+fields also accept a string with units (``"1e-4 s"``, ``"10 m/s**2"``, ``"1.1 mm"``),
+converted once, at the edge (with pint). Every field has a default taken from the paper or from the choices of docs/model.md ("How we read the
 paper"), and every field is checked when a config is made: a bad value raises
 :class:`ConfigError` with a one-line message naming the field and its allowed range.
 

@@ -20,7 +20,7 @@ SETTINGS = ("event_samples_per_period", "event_cap_per_period", "event_prepare_c
 # event runs made before resting contacts existed ran the TC model alone: their keys must differ from the runs since
 ALWAYS_KEYED = ("event_resting",)
 
-# Rough wall time of one period per grain (benchmarks/bench_event.py speed and scale, with resting contacts):
+# Rough wall time of one period per grain (benchmarks/speed/bench_event.py speed and scale, with resting contacts):
 # 5e-5 to 1.3e-4 s at t_c = 0.001 cs (N = 100 to 10⁴, α 2 to 6); below, it grows by ×1.6 (N = 100) to ×18
 # (N = 10⁴) over two decades of t_c: estimated as 1e-4 s × sqrt(0.001 cs / t_c)
 SECONDS_PER_PERIOD_GRAIN = 1e-4
