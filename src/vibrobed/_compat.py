@@ -28,7 +28,7 @@ MOVED = {
     "vibrobed.engine.integrators": "vibrobed.engines.soft.kernels.integrators",
     "vibrobed.engine.layout": "vibrobed.engines.soft.kernels.layout",
     "vibrobed.engine.neighbours": "vibrobed.engines.soft.kernels.neighbours",
-    "vibrobed.engine.event": "vibrobed.engines.event.kernels.events",
+    "vibrobed.engine.event": "vibrobed.engines.event.kernels",
     "vibrobed.engine.event_prep": "vibrobed.engines.event.kernels.separate",
     "vibrobed.event_engine": "vibrobed.engines.event.simulation",
     "vibrobed.protocol": "vibrobed.runner.protocol",

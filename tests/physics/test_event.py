@@ -1,5 +1,5 @@
-"""The event-driven hard-disk engine (SPEC §12): collision rules, TC model, free flight, the bottom
-root finder, energy conservation, named failures."""
+"""The event-driven hard-disk engine (docs/event-engine.md): collision rules, TC model, free flight, the bottom
+root finder, energy conservation, named failures, the parameter record."""
 
 from __future__ import annotations
 
@@ -10,15 +10,17 @@ import pytest
 
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.event.kernels import events as ev
-from vibrobed.engines.event.simulation import CollisionRules, EventError, EventSimulation, collision_rules, hard_rest_state
+from vibrobed.engines.event import kernels as ev
+from vibrobed.engines.event.kernels.layout import Error
+from vibrobed.engines.event.preparation import hard_rest_state
+from vibrobed.engines.event.simulation import CollisionRules, EventError, EventSimulation, collision_rules
 
 PAPER = ContactParameters.from_restitution(0.9, 0.01, 20.0)
 
 
-def test_collision_rules_are_specs_limits():
-    """SPEC §12 quotes the limits for ε = 0.9, wall factor 20 to 5 digits: they must come out of the contact
-    parameters (tolerance: half a unit of the last quoted digit)."""
+def test_collision_rules_are_the_documented_limits():
+    """docs/event-engine.md, "Collision rules", quotes the limits for ε = 0.9, wall factor 20 to 5 digits: they must
+    come out of the contact parameters (tolerance: half a unit of the last quoted digit)."""
     r = collision_rules(PAPER)
     assert r.pair_normal == pytest.approx(0.9, abs=1e-12)
     assert r.pair_tangential == pytest.approx(0.81, abs=1e-12)  # ε^(2 D_t/D_n) = 0.9² exactly
@@ -64,7 +66,8 @@ def test_pair_collision_restitutions():
 
 @pytest.mark.parametrize("wall", ["bottom", "left", "right"])
 def test_wall_collision_restitutions(wall):
-    """Bottom: vz × (−ε_b), vx × 0.86160; side walls: vx × (−ε_w), vz × 0.03396 (SPEC §12; round-off 1e-12)."""
+    """Bottom: vz × (−ε_b), vx × 0.86160; side walls: vx × (−ε_w), vz × 0.03396 (docs/event-engine.md, "Collision
+    rules"; round-off 1e-12)."""
     r = collision_rules(PAPER)
     start = {"bottom": ([50.0, 5.0], [0.4, -1.0]), "left": ([5.0, 50.0], [-1.0, 0.4]),
              "right": ([95.0, 50.0], [1.0, 0.4])}[wall]
@@ -150,9 +153,9 @@ def test_free_flight_matches_a_fine_numerical_integration():
 def _brute_first_root(st, level, t0, t_max, P, n=400_001):
     """First sign change of z(t) − level on a fine grid (the reference), or inf."""
     ts = np.linspace(t0, t_max, n)
-    s = np.sin(P[ev.P_OMEGA] * ts)
+    s = np.sin(P["omega"] * ts)
     tau = ts - st[0, 4]
-    z = st[0, 1] + st[0, 3] * tau - 0.5 * P[ev.P_G] * tau**2 - P[ev.P_A] * (s - st[0, 5] - P[ev.P_OMEGA] * tau * st[0, 6])
+    z = st[0, 1] + st[0, 3] * tau - 0.5 * P["grav"] * tau**2 - P["amp"] * (s - st[0, 5] - P["omega"] * tau * st[0, 6])
     below = np.nonzero(z - level <= 0.0)[0]
     below = below[below > 0]
     return (ts[below[0]] if below.size else math.inf), ts[1] - ts[0]
@@ -296,3 +299,68 @@ def test_separation_with_cells_is_the_double_loop(case):
     assert separate_kernel(a, d, width, 1e-4, 1e-10, 100_000) == _separate_double_loop(b, d, width, 1e-4, 1e-10,
                                                                                        100_000)
     assert np.array_equal(a, b)
+
+
+def test_the_parameter_record_holds_the_set_up_by_name():
+    """The kernels read one named record: its fields are the set-up's numbers, recomputed here from their
+    definitions (docs/event-engine.md): M = g + A0 ω², cells of L/nx, the horizon one period, a sample every
+    T/samples_per_period, the rules' restitutions, and the event cap of the last chunk (cap per period × periods)."""
+    c = Container.from_alpha(26.0, 1.1, 2.0, 1.0)
+    rules = collision_rules(PAPER)
+    sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=rules, container=c, dt=c.period / 20, gravity=1.0,
+                          samples_per_period=400, max_events_per_period=1000.0)
+    P = sim.P
+    assert P.dtype == ev.PARAMS and P.dtype.isalignedstruct
+    assert P["acc_bound"] == 1.0 + c.amplitude * c.omega**2 and P["omega"] == c.omega and P["amp"] == c.amplitude
+    assert P["nx"] == sim.nx == 12 and P["cell_w"] == 26.0 / 12 == P["cell_h"] and P["width"] == 26.0
+    assert P["horizon"] == c.period and P["sample_dt"] == c.period / 400
+    assert (P["radius"], P["diam"], P["grav"], P["tc"]) == (1.0, 2.0, 1.0, rules.pair_time)
+    assert (P["eps_pair"], P["tan_pair"], P["eps_bottom"], P["tan_bottom"], P["eps_side"], P["tan_side"]) == (
+        rules.pair_normal, rules.pair_tangential, rules.bottom_normal, rules.bottom_tangential, rules.side_normal,
+        rules.side_tangential)
+    assert P["resting"] == 1 and P["root_tol"] == 1e-13 and P["overlap_tol"] == 2e-9
+    sim.advance(40)  # two periods
+    assert P["max_events"] == 2000
+
+
+def test_error_codes_are_disjoint_from_the_soft_engines_and_an_error_names_its_event():
+    """The event engine's failures (101–105) share no value with the soft engine's codes (1–5; 0 is "no error" in
+    both). An overlap found in the second chunk is raised with its code as the enum member, the event number of the
+    run (every event popped before it, as ``totals[0]``) and the step the chunk started at."""
+    from vibrobed.engines.soft.kernels.layout import Error as SoftError
+
+    assert {int(e) for e in Error} & {int(e) for e in SoftError} == {0}
+    assert all(int(e) >= 100 for e in Error if e != Error.NONE)
+    sim = _sim([[50.0, 50.0], [53.0, 50.0], [10.0, 50.0]], [[0.0, 0.0], [0.0, 0.0], [-1.0, 0.0]])
+    sim.advance(200)  # 10 cs: grain 2 meets the left wall at t = 9 cs (one event, then its next prediction)
+    before = int(sim.totals[0])
+    assert before >= 1 and sim.totals[2] == 1
+    sim.st[1, 0] = 51.0  # grains 0 and 1 now overlap by 1 mm, and approach
+    sim.st[1, 2] = -1.0
+    with pytest.raises(EventError, match="overlap") as e:
+        sim.advance(1)
+    assert e.value.code is Error.OVERLAP and e.value.step == 200 and e.value.event == before
+    assert {e.value.grain, e.value.other} == {0, 1} and "from step 200" in str(e.value)
+
+
+def test_the_0_2_import_paths_still_serve_the_event_engine():
+    """vibrobed 0.2's ``vibrobed.engine.event`` imports, with a DeprecationWarning, as the kernels package: its
+    run_events, and its slot names as field names (``sim.P[P_TC]`` reads the TC duration, as in 0.2);
+    ``vibrobed.event_engine`` still holds the preparation functions."""
+    import importlib
+    import sys
+    import warnings
+
+    for name in ("vibrobed.engine.event", "vibrobed.event_engine"):
+        sys.modules.pop(name, None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        importlib.import_module("vibrobed.engine")  # the parent (the soft kernels) warns on its own
+    with pytest.warns(DeprecationWarning, match="vibrobed.engines.event.kernels"):
+        old = importlib.import_module("vibrobed.engine.event")
+    assert old is ev and old.run_events is ev.loop.run_events and old.REST == ev.ST_REST
+    sim = _sim([[40.0, 50.0]], [[1.0, 0.0]], tc=0.004)
+    assert sim.P[old.P_TC] == 0.004 and sim.P[old.P_TAN_W] == collision_rules(PAPER).side_tangential
+    with pytest.warns(DeprecationWarning):
+        old_sim = importlib.import_module("vibrobed.event_engine")
+    assert old_sim.hard_rest_state is hard_rest_state and old_sim.EventSimulation is EventSimulation

@@ -11,7 +11,8 @@ import pytest
 
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event import kernels as ev
+from vibrobed.engines.event.kernels.layout import N_ST, PARAMS, ST_REST
 from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 
 TC = 0.01
@@ -58,7 +59,7 @@ def test_a_resting_grain_lifts_off_where_the_acceleration_turns_positive(alpha):
     c = Container.from_alpha(26.0, 1.1, alpha, 1.0)
     sim = EventSimulation([[13.0, R]], [[0.0, 0.0]], rules=collision_rules(PAPER), container=c, dt=c.period / 400,
                           gravity=1.0)
-    sim.st[0, ev.REST] = 1.0
+    sim.st[0, ST_REST] = 1.0
     w = c.omega
     t_w = math.asin(1.0 / alpha) / w
     k_w = int(t_w / sim.dt)
@@ -75,11 +76,11 @@ def test_a_resting_grain_lifts_off_where_the_acceleration_turns_positive(alpha):
 
 def _brute_pair_root(st, xj, zj, t0, t_max, P, n=400_001):
     ts = np.linspace(t0, t_max, n)
-    w = P[ev.P_OMEGA]
+    w = P["omega"]
     tau = ts - st[0, 4]
-    z = st[0, 1] + st[0, 3] * tau - 0.5 * P[ev.P_G] * tau**2 - P[ev.P_A] * (np.sin(w * ts) - st[0, 5] - w * tau * st[0, 6])
+    z = st[0, 1] + st[0, 3] * tau - 0.5 * P["grav"] * tau**2 - P["amp"] * (np.sin(w * ts) - st[0, 5] - w * tau * st[0, 6])
     x = st[0, 0] + st[0, 2] * tau
-    gap = np.hypot(x - xj, z - zj) - P[ev.P_D]
+    gap = np.hypot(x - xj, z - zj) - P["diam"]
     below = np.nonzero(gap < 0.0)[0]
     return (ts[below[0]] if below.size else math.inf), ts[1] - ts[0]
 
@@ -133,7 +134,7 @@ def test_a_stack_comes_to_rest_touching_and_a_hard_impact_wakes_it():
     # a fourth grain from 10 d0 above the top one
     pos = np.vstack([sim.positions, [[13.0, z[-1] + 10 * d]]])
     sim2 = _still(pos, np.zeros((4, 2)))
-    sim2.st[:3, ev.REST] = 1.0
+    sim2.st[:3, ST_REST] = 1.0
     sim2.advance(2000)
     assert sim2.resting_now == 4 and sim2.totals[0] < 1000
     p = sim2.positions
@@ -152,7 +153,7 @@ def test_a_grain_held_within_the_gap_wakes_with_its_support():
     q = k + (d + 5e-5) * np.array([math.sin(th), math.cos(th)])
     pos = np.array([b, k, q, [7.0, R + d - 0.1]])
     sim = _still(pos, [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [5.0, 0.0]])
-    sim.st[:3, ev.REST] = 1.0
+    sim.st[:3, ST_REST] = 1.0
     sim.advance(2000)  # 100 cs
     p = sim.positions
     dist = np.sqrt(((p[:, None] - p[None]) ** 2).sum(-1)) + 10 * np.eye(4)
@@ -169,7 +170,7 @@ def test_a_grain_wedged_between_resting_grains_comes_to_rest_not_a_storm():
     d = 2.0
     pos = [[10.0, 5.0], [10.0 + 2 * d, 5.0], [10.0 + d, 5.0]]
     sim = _still(pos, [[0.0, 0.0], [0.0, 0.0], [1e-5, 0.1]])
-    sim.st[:2, ev.REST] = 1.0
+    sim.st[:2, ST_REST] = 1.0
     sim.max_events_per_period = 1000
     sim.advance(20)  # 1 cs
     assert sim.resting_now == 3 and sim.totals[0] < 100
@@ -188,18 +189,20 @@ def test_root_tolerance_covers_the_round_off_of_large_coordinates():
     sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
                           container=Container.from_alpha(2600.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,
                           diameter=2.0 * (1 - 1e-4))
-    st = np.zeros((2, ev.N_ST))
+    st = np.zeros((2, N_ST))
     st[0, :7] = [2362.6948206479397, 7.948097901782753, 1.0887640588423675e-05, 0.04295413951734721,
                  8.509023283597859, -0.8879211375065033, 0.45999571038125714]
     st[1, :2] = [2360.6950207121768, 7.948604777235992]
-    st[1, ev.REST] = 1.0
+    st[1, ST_REST] = 1.0
     te = 8.509023283597868
-    gap, rate, _, _ = ev._gap(st, 0, te, st[1, 0], st[1, 1], sim.P)
+    gap, rate, _, _ = ev.resting_gap(st, 0, te, st[1, 0], st[1, 1], sim.P)
     assert abs(gap) < 1e-15 and rate > 0.0  # touching, separating
     t, status = ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, sim.P)
     assert status == 0 and t == math.inf
-    old = sim.P.copy()
-    old[ev.P_FTOL] = 1e-13
+    old = np.empty(1, PARAMS)
+    old[0] = sim.P
+    old = old[0]
+    old["root_tol"] = 1e-13
     assert ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, old)[0] == te  # the storm's cause
 
 
@@ -218,13 +221,13 @@ def test_root_tolerance_covers_the_round_off_of_a_late_clock():
                           diameter=2.0 * (1 - 1e-4))
     P = sim.P
     te = 834.4808649637641
-    w = P[ev.P_OMEGA]
-    st = np.zeros((1, ev.N_ST))
+    w = P["omega"]
+    st = np.zeros((1, N_ST))
     st[0, :7] = [16.079177333602548, 0.9999000000000038, -2.2797170664688818e-14, 1.4211325591137162e-14, te,
                  math.sin(w * te), math.cos(w * te)]
     assert -1.0 + 1.1 * w * w * math.sin(w * te) > 0.0  # just past the lift-off (a = −g + A0 ω² sin ω t)
     tb = te + 5.0164788425306676e-08
     z, _ = ev.flight_z(st, 0, tb, math.sin(w * tb), math.cos(w * tb), P)
-    assert z - P[ev.P_R] < -1e-13  # the round-off dip, deeper than the fixed tolerance
-    t, status = ev.first_root(st, 0, te, P[ev.P_R], 1.0, te + 1.0, P)
+    assert z - P["radius"] < -1e-13  # the round-off dip, deeper than the fixed tolerance
+    t, status = ev.first_root(st, 0, te, P["radius"], 1.0, te + 1.0, P)
     assert status == 0 and t > te + 1e-3  # no collision at the start

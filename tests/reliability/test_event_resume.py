@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from vibrobed.config import ConfigError, RunConfig, step_budget
-from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event.kernels.layout import ST_REST
 from vibrobed.runner.protocol import Runner, run
 
 FAST = dict(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=3, transient=1, settle_time=50.0,
@@ -31,7 +31,7 @@ def test_resume_is_bit_identical(tmp_path):
     first.advance_period()
     first.advance_period()
     first.checkpoint(tmp_path / "ck.npz")
-    assert (first.sim.st[:, ev.REST] != 0.0).any()
+    assert (first.sim.st[:, ST_REST] != 0.0).any()
     # a checkpoint written before a later setting existed (no key for it) restores; one of a run made with the
     # TC model alone (no event_resting key: it predates resting contacts) is refused
     old = dict(np.load(tmp_path / "ck.npz"))
@@ -103,7 +103,7 @@ def test_tc_duration_setting():
     for tc_time, expect in ((None, 0.001), (1e-5, 1e-5)):
         r = Runner(RunConfig(engine="event", contact_time=0.001, event_tc_time=tc_time))
         sim = r._simulation(pos, r.shaken, 1e-3)
-        assert sim.tc_time == expect and sim.P[ev.P_TC] == expect
+        assert sim.tc_time == expect and sim.P["tc"] == expect
     assert RunConfig(engine="event", event_tc_time=None).key() == RunConfig(engine="event").key()
     assert RunConfig(engine="event", event_tc_time=1e-5).key() != RunConfig(engine="event").key()
     with pytest.raises(ConfigError, match="^event_tc_time:"):

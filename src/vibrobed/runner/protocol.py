@@ -181,7 +181,7 @@ class Runner:
         self.sim = sim
 
     def _prepare_event(self, prepared_dir: Path | None) -> None:
-        from vibrobed.engines.event.simulation import hard_rest_state
+        from vibrobed.engines.event.preparation import hard_rest_state
 
         c = self.config
         soft = Runner(c.replace(engine="soft", contact_time=prepare_contact_time(c)), self.progress)

@@ -1,10 +1,11 @@
-"""The event-driven hard-disk engine (SPEC §12): the t_c → 0 limit of the paper's model.
+"""The event-driven hard-disk engine (docs/event-engine.md): the t_c → 0 limit of the paper's model.
 
 Hard disks of diameter d0 collide instantaneously with the rules that the linear
 spring–dashpot contact of the soft engine gives in the limit t_c → 0 at fixed ε
 (:func:`collision_rules`); the TC model (Luding & McNamara 1998) makes a collision elastic
-when either partner collided less than t_c ago. The kernels (:mod:`vibrobed.engines.event.kernels.events`)
-fly every grain exactly in the container frame and process events in time order.
+when either partner collided less than t_c ago. The kernels (:mod:`vibrobed.engines.event.kernels`)
+fly every grain exactly in the container frame and process events in time order; they read the
+run's constants from one named record (``PARAMS``) and report in another (``REPORT``).
 
 :class:`EventSimulation` has the engine interface the protocol uses (``advance``, ``time``,
 ``positions``, ``velocities``, ``averages``, ``get_state``/``set_state`` …), like
@@ -14,7 +15,8 @@ protocol looks (series, stroboscopic flux), not the accuracy. The time averages 
 ``|v_cm|²`` are sampled analytically at ``samples_per_period`` fixed times per period.
 
 Only the paper's model is supported: equal disks, the linear law with the viscous
-tangential dashpot, no rotation (the config refuses other combinations).
+tangential dashpot, no rotation (the config refuses other combinations). The start from a soft
+bed (:func:`separate`, :func:`hard_rest_state`) is in :mod:`vibrobed.engines.event.preparation`.
 """
 
 from __future__ import annotations
@@ -26,20 +28,35 @@ import numpy as np
 
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event import kernels as ev
+from vibrobed.engines.event.kernels.layout import (  # noqa: F401  (the tolerances, importable from here as before)
+    CELL_MARGIN,
+    OVERLAP_TOLERANCE,
+    ROOT_MIN_STEP,
+    ROOT_TOLERANCE,
+    ROUNDOFF_ULPS,
+    ST_COS,
+    ST_REST,
+    ST_SIN,
+    ST_T0,
+    ST_VX,
+    ST_VZ,
+    ST_X,
+    ST_Z,
+    Error,
+)
+from vibrobed.engines.event.preparation import hard_rest_state, separate  # noqa: F401  (importable from here as before)
 from vibrobed.engines.soft.simulation import ChunkStats, SimulationError, TimeAverages
 
 DEFAULT_SAMPLES_PER_PERIOD = 2000
-OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error
-ROOT_TOLERANCE = 1e-13  # [mm]: a root is accepted within this gap (or ROUNDOFF_ULPS ulp of the box, if larger)
-ROUNDOFF_ULPS = 8  # a gap computed from coordinates of size s is exact to a few ulp of s (3 in |r_i − r_j| − d)
-ROOT_MIN_STEP = 1e-10  # [cs]: the root finder's smallest step (at tangencies)
-CELL_MARGIN = 1e-6  # [d0]: a grain changes cell this far beyond an edge
+# the slots of EventSimulation.totals (int64; kept in a checkpoint as ev_totals)
+TOTAL_EVENTS, TOTAL_PAIR, TOTAL_WALL, TOTAL_ELASTIC, TOTAL_REST, TOTAL_WAKE = range(6)
 
 
 @dataclass(frozen=True)
 class CollisionRules:
-    """Restitutions of the hard-disk limit (SPEC §12): normal ε and tangential factor per partner.
+    """Restitutions of the hard-disk limit (docs/event-engine.md, "Collision rules"): normal ε and tangential
+    factor per partner.
 
     A factor multiplies the relative velocity (normal: −ε; tangential: the factor) of the
     contact point in one collision.
@@ -62,7 +79,8 @@ class CollisionRules:
 
 
 def collision_rules(p: ContactParameters) -> CollisionRules:
-    """The t_c → 0 limits of the linear contact ``p`` (SPEC §12), derived, not typed in.
+    """The t_c → 0 limits of the linear contact ``p`` (docs/event-engine.md, "Collision rules"), derived, not
+    typed in.
 
     During a linear contact the normal and tangential motions decouple. Normal: the damped
     oscillator of Eqs. 4–6 gives (t_c, ε) per partner (:mod:`vibrobed.contact.params`). Tangential:
@@ -136,16 +154,16 @@ class EventSimulation(TimeAverages):
         self.nx = max(1, int(width / (self.diameter + 4.0 * self.cell_margin)))
         top = max(float(pos[:, 1].max()), self.diameter) if height_hint is None else float(height_hint)
         self.nz = max(1, int(2.0 * top / self.diameter) + 2)
-        self.st = np.zeros((self.n, ev.N_ST))
+        self.st = np.zeros((self.n, ev.N_ST))  # one row per grain, columns ST_* (kernels/layout.py)
         self.tlast = np.full(self.n, -np.inf)
         self.count = np.zeros(self.n, np.int64)
         self.cx = np.zeros(self.n, np.int64)
         self.cz = np.zeros(self.n, np.int64)
         self.obs = np.zeros(4)
         self.sample_k = np.zeros(1, np.int64)
-        self.totals = np.zeros(6, np.int64)  # events popped, pair, wall, elastic collisions, comings to rest, lift-offs
-        self._report = np.zeros(ev.N_REPORT, np.int64)
-        self._rtime = np.zeros(1)
+        self.totals = np.zeros(6, np.int64)  # TOTAL_*: events popped, pair, wall, elastic collisions, rests, lift-offs
+        self._report = ev.new_report()
+        self.P = ev.new_params()  # the kernels' parameter record (PARAMS), filled by _params
         self._params()
         self._load(pos, vel)
         self.last = ChunkStats(0, 0, 0)
@@ -159,54 +177,55 @@ class EventSimulation(TimeAverages):
         amp = 0.0 if still else float(c.amplitude)
         omega = 0.0 if still else float(c.omega)
         period = c.period if not still else 1.0
-        P = np.zeros(ev.N_P)
-        P[ev.P_R] = 0.5 * self.diameter
-        P[ev.P_D] = self.diameter
-        P[ev.P_L] = float(c.width)
-        P[ev.P_G] = self.gravity
-        P[ev.P_A] = amp
-        P[ev.P_OMEGA] = omega
-        P[ev.P_TC] = self.tc_time
-        P[ev.P_EPS], P[ev.P_TAN] = r.pair_normal, r.pair_tangential
-        P[ev.P_EPS_B], P[ev.P_TAN_B] = r.bottom_normal, r.bottom_tangential
-        P[ev.P_EPS_W], P[ev.P_TAN_W] = r.side_normal, r.side_tangential
-        P[ev.P_CW] = float(c.width) / self.nx
-        P[ev.P_CH] = P[ev.P_CW]
-        P[ev.P_M] = max(self.gravity + amp * omega * omega, 1e-300)
-        P[ev.P_OVERLAP_TOL] = OVERLAP_TOLERANCE * self.diameter
-        P[ev.P_SAMPLE_DT] = (period / self.samples_per_period) if not still else self.dt
-        P[ev.P_HORIZON] = period if not still else 10.0
+        P = self.P
+        P["radius"] = 0.5 * self.diameter
+        P["diam"] = self.diameter
+        P["width"] = float(c.width)
+        P["grav"] = self.gravity
+        P["amp"] = amp
+        P["omega"] = omega
+        P["tc"] = self.tc_time
+        P["eps_pair"], P["tan_pair"] = r.pair_normal, r.pair_tangential
+        P["eps_bottom"], P["tan_bottom"] = r.bottom_normal, r.bottom_tangential
+        P["eps_side"], P["tan_side"] = r.side_normal, r.side_tangential
+        P["cell_w"] = float(c.width) / self.nx
+        P["cell_h"] = P["cell_w"]
+        P["acc_bound"] = max(self.gravity + amp * omega * omega, 1e-300)
+        P["overlap_tol"] = OVERLAP_TOLERANCE * self.diameter
+        P["sample_dt"] = (period / self.samples_per_period) if not still else self.dt
+        P["horizon"] = period if not still else 10.0
         # coordinates carry round-off of their size: a box 1300 d0 wide, 4.5e-13 mm (more than ROOT_TOLERANCE), and a
         # gap computed from them would dip below zero on a separating pair. The size: the width, or twice the bed's
         # depth N d0²/L (fixed by the set-up, so that a restored state gets the same tolerance).
         size = max(float(c.width), 2.0 * self.n * self.diameter**2 / float(c.width))
-        P[ev.P_FTOL] = max(ROOT_TOLERANCE, ROUNDOFF_ULPS * np.finfo(np.float64).eps * size)
-        P[ev.P_HMIN] = ROOT_MIN_STEP
-        P[ev.P_CELL_MARGIN] = self.cell_margin
-        P[ev.P_REST] = 1.0 if self.resting else 0.0
-        self.P = P
-        self.IP = np.array([self.nx, self.nz, 0], np.int64)
+        P["root_tol"] = max(ROOT_TOLERANCE, ROUNDOFF_ULPS * np.finfo(np.float64).eps * size)
+        P["root_min_step"] = ROOT_MIN_STEP
+        P["cell_margin"] = self.cell_margin
+        P["resting"] = 1 if self.resting else 0
+        P["nx"] = self.nx
+        P["nz"] = self.nz
+        P["max_events"] = 0  # set per chunk (advance)
         self._events_unit = period
 
     def _load(self, pos, vel) -> None:
         t = self.time
-        self.st[:, 0] = pos[:, 0]
-        self.st[:, 1] = pos[:, 1]
-        self.st[:, 2] = vel[:, 0]
-        self.st[:, 3] = vel[:, 1]
-        self.st[:, ev.REST] = 0.0
+        self.st[:, ST_X] = pos[:, 0]
+        self.st[:, ST_Z] = pos[:, 1]
+        self.st[:, ST_VX] = vel[:, 0]
+        self.st[:, ST_VZ] = vel[:, 1]
+        self.st[:, ST_REST] = 0.0
         self._set_clock(t)
         head = np.full(self.nx * self.nz, -1, np.int64)
         nxt = np.full(self.n, -1, np.int64)
         prv = np.full(self.n, -1, np.int64)
         cell = np.zeros(self.n, np.int64)
-        ev.place_in_cells(self.st, self.cx, self.cz, head, nxt, prv, cell, self.P, self.IP)
+        ev.place_in_cells(self.st, self.cx, self.cz, head, nxt, prv, cell, self.P)
 
     def _set_clock(self, t: float) -> None:
-        w = self.P[ev.P_OMEGA]
-        self.st[:, 4] = t
-        self.st[:, 5] = math.sin(w * t)
-        self.st[:, 6] = math.cos(w * t)
+        w = self.P["omega"]
+        self.st[:, ST_T0] = t
+        self.st[:, ST_SIN] = math.sin(w * t)
+        self.st[:, ST_COS] = math.cos(w * t)
 
     def set_container(self, container: Container, step: int = 0) -> None:
         """Change the vibration (same width) and restart the clock at ``step``."""
@@ -230,25 +249,31 @@ class EventSimulation(TimeAverages):
         if n_steps <= 0:
             return self.last
         t0, t1 = self.time, (self.step + int(n_steps)) * self.dt
-        self.IP[ev.IP_MAX_EVENTS] = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
-        rep = self._report
-        rep[:] = 0
-        ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, self.sample_k, self.P, self.IP,
-                      self.obs, rep, self._rtime)
-        self.totals += (rep[ev.R_EVENTS], rep[ev.R_PAIR], rep[ev.R_WALL], rep[ev.R_ELASTIC], rep[ev.R_REST],
-                        rep[ev.R_WAKE])
-        if rep[ev.R_STATUS] != 0:
-            code = int(rep[ev.R_STATUS])
-            i, j = int(rep[ev.R_GRAIN]), int(rep[ev.R_OTHER])
-            t = float(self._rtime[0])
-            x, z, _, _ = ev.flight(self.st, i, t, self.P) if 0 <= i < self.n else (math.nan,) * 4
-            who = f"grain {i}" + (f" (with grain {j})" if j >= 0 else "")
-            raise EventError(code, int(rep[ev.R_EVENTS]), t, i, j,
-                             f"event {int(rep[ev.R_EVENTS])} of this chunk at t = {t:.9g} cs: {who} "
-                             f"{ev.ERROR_TEXT.get(code, code)}; its centre is at x = {x:.6g}, z = {z:.6g} mm")
+        self.P["max_events"] = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
+        report = self._report
+        report[0] = 0
+        ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, self.sample_k, self.P, self.obs,
+                      report)
+        rep = report[0]
+        self.totals += (rep["events"], rep["pair"], rep["wall"], rep["elastic"], rep["rest"], rep["wake"])
+        if rep["status"] != Error.NONE:
+            self._raise(rep)
         self.step += int(n_steps)
-        self.last = ChunkStats(int(rep[ev.R_PAIR]), int(rep[ev.R_WALL]), 0)
+        self.last = ChunkStats(int(rep["pair"]), int(rep["wall"]), 0)
         return self.last
+
+    def _raise(self, rep) -> None:
+        """The chunk from ``self.step`` stopped where ``rep`` (a REPORT record) says: raise its EventError."""
+        code = Error(int(rep["status"]))
+        i, j = int(rep["grain"]), int(rep["other"])
+        t = float(rep["time"])
+        x, z, _, _ = ev.flight(self.st, i, t, self.P) if 0 <= i < self.n else (math.nan,) * 4
+        who = f"grain {i}" + (f" (with grain {j})" if j >= 0 else "")
+        event = int(self.totals[TOTAL_EVENTS])
+        raise EventError(code, event, self.step, t, i, j,
+                         f"event {event} of the run ({int(rep['events'])} of the chunk from step {self.step}) at "
+                         f"t = {t:.9g} cs: {who} {ev.ERROR_TEXT.get(code, code)}; its centre is at x = {x:.6g}, "
+                         f"z = {z:.6g} mm")
 
     def advance_to(self, time: float) -> ChunkStats:
         return self.advance(int(round(time / self.dt)) - self.step)
@@ -289,32 +314,33 @@ class EventSimulation(TimeAverages):
     @property
     def collisions(self) -> int:
         """Collisions so far (pairs and walls)."""
-        return int(self.totals[1] + self.totals[2])
+        return int(self.totals[TOTAL_PAIR] + self.totals[TOTAL_WALL])
 
     @property
     def rests(self) -> int:
         """How many times a grain came to rest (resting contacts)."""
-        return int(self.totals[4])
+        return int(self.totals[TOTAL_REST])
 
     @property
     def resting_now(self) -> int:
         """Grains at rest on their supports now."""
-        return int(np.count_nonzero(self.st[:, ev.REST]))
+        return int(np.count_nonzero(self.st[:, ST_REST]))
 
     @property
     def tc_elastic_fraction(self) -> float:
         """Share of the collisions the TC rule made elastic."""
         n = self.collisions
-        return float(self.totals[3]) / n if n else math.nan
+        return float(self.totals[TOTAL_ELASTIC]) / n if n else math.nan
 
     def reset_averages(self) -> None:
         """Restart the averages; the next sample is the first grid time after now."""
         self.obs[:] = 0.0
-        sdt = self.P[ev.P_SAMPLE_DT]
+        sdt = float(self.P["sample_dt"])
         self.sample_k[0] = int(math.floor(self.time / sdt + 1e-9)) + 1
 
     def get_state(self) -> dict[str, np.ndarray | int | float]:
-        """The whole event state (the queue is rebuilt from it at every ``advance``)."""
+        """The whole event state (the queue is rebuilt from it at every ``advance``; the parameter record is not
+        part of it: it follows from the set-up). The keys and layouts are vibrobed 0.2's: its checkpoints restore."""
         return {"ev_st": self.st.copy(), "ev_tlast": self.tlast.copy(), "ev_count": self.count.copy(),
                 "ev_cells": np.stack([self.cx, self.cz]), "ev_sample_k": self.sample_k.copy(),
                 "ev_totals": self.totals.copy(), "step": self.step, "dt": self.dt, "obs": self.obs.copy()}
@@ -342,47 +368,20 @@ class EventSimulation(TimeAverages):
 
 
 class EventError(SimulationError):
-    """An event the engine cannot resolve: overlap, negative time, storm, root finder."""
+    """An event the engine cannot resolve: overlap, negative time, storm, root finder.
 
-    def __init__(self, code: int, event: int, time: float, grain: int, other: int, detail: str):
+    ``code``: the :class:`~vibrobed.engines.event.kernels.layout.Error` member (101–105, disjoint from the soft
+    engine's codes); ``event``: the number of the event where the engine stopped, counted from the start of the
+    simulation (``totals[0]``, carried through checkpoints); ``step``: the protocol step the stopped chunk started
+    at (the clock stands there: ``advance`` did not move it); ``time`` [cs], ``grain``, ``other`` (−1: none):
+    where it stopped.
+    """
+
+    def __init__(self, code: Error, event: int, step: int, time: float, grain: int, other: int, detail: str):
         RuntimeError.__init__(self, f"event-driven run stopped: {detail}")
         self.code = code
-        self.step = event
         self.event = event
+        self.step = step
         self.time = time
         self.grain = grain
         self.other = other
-
-
-def separate(positions, diameter: float, width: float, gap: float = 0.0, max_sweeps: int = 100_000) -> np.ndarray:
-    """Hard-disk positions from a soft bed: push overlapping pairs (and grains in the walls) apart.
-
-    Every pair ends at least ``diameter + gap`` apart (within OVERLAP_TOLERANCE/10) and every centre at least
-    ``diameter/2 + gap/2`` from the bottom and the side walls. The overlaps of a settled soft bed are ~ weight/K (≈ 1e-4 d0 at t_c = 0.01 cs), so
-    the positions move by about that much. Raises ValueError when it does not converge.
-    """
-    pos = np.array(positions, dtype=np.float64)
-    ok = _separate_kernel(pos, float(diameter), float(width), float(gap), 0.1 * OVERLAP_TOLERANCE * diameter,
-                          int(max_sweeps))
-    if not ok:
-        raise ValueError("could not separate the grains into a hard-disk configuration")
-    return pos
-
-
-from vibrobed.engines.event.kernels.separate import separate_kernel as _separate_kernel  # noqa: E402
-
-
-def hard_rest_state(positions, diameter: float, width: float, gap: float) -> np.ndarray:
-    """Hard-disk start from a settled soft bed: :func:`separate` the overlaps, then open a vertical gap.
-
-    Hard disks exactly at rest on each other (zero gap, zero velocity) are the degenerate point of the
-    TC model: under gravity they would collide at zero speed over and over at one instant. So every height
-    above d0/2 is stretched and lifted, z → d0/2 + gap + (z − d0/2)(1 + gap/d0): every grain ends ``gap`` [mm]
-    (the bottom row) to ≈ gap·(row + 1) above its support and falls onto it. With gap = g t_c²/2 (the fall in
-    one t_c, :mod:`vibrobed.runner.protocol`) the first impacts come at ≈ g t_c, the TC model's own speed scale of
-    a resting bed, and the positions move by far less than the soft bed's overlaps did.
-    """
-    pos = separate(positions, diameter, width)
-    r = 0.5 * diameter
-    pos[:, 1] = r + gap + (pos[:, 1] - r) * (1.0 + gap / diameter)
-    return pos
