@@ -19,7 +19,7 @@ from vibrobed.config import keyed
 from vibrobed.contact.model import ContactModel
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event import kernels as ev
 from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 from vibrobed.runner.protocol import Runner, preparation_key
 from vibrobed.study.collide import collide
