@@ -19,8 +19,9 @@ from vibrobed.config import keyed
 from vibrobed.contact.model import ContactModel
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.event.kernels import events as ev
+from vibrobed.engines.event import kernels as ev
 from vibrobed.engines.event.simulation import EventSimulation, collision_rules
+from vibrobed.engines.registry import make_engine
 from vibrobed.runner.protocol import Runner, preparation_key
 from vibrobed.study.collide import collide
 
@@ -87,10 +88,10 @@ def test_the_setting_reaches_both_engines_through_the_protocol(factor):
     p = ContactParameters.from_restitution(0.9, 0.001, 20.0)
     pos = [[5.0, 5.0], [9.0, 5.0]]
     soft = Runner(RunConfig(contact_time=0.001, wall_tangential_factor=factor))
-    sim = soft._simulation(pos, soft.shaken, 1e-5)
+    sim = make_engine(soft.config, pos, soft.shaken, 1e-5)
     assert sim._params.side_factor_t == factor and sim._params.side_factor == 20.0
     event = Runner(RunConfig(engine="event", contact_time=0.001, wall_tangential_factor=factor))
-    esim = event._simulation(pos, event.shaken, 1e-3)
+    esim = make_engine(event.config, pos, event.shaken, 1e-3)
     t_w, _ = p.side_wall_contact()
     assert esim.P[ev.P_TAN_W] == pytest.approx(math.exp(-factor * p.tangential_dissipation * t_w), rel=1e-12)
     assert esim.P[ev.P_EPS_W] == pytest.approx(p.side_wall_contact()[1], rel=1e-12)

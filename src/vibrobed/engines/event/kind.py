@@ -89,12 +89,12 @@ def create(config, positions, container, dt: float):
 def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progress=None):
     """The soft engine's settled bed at :func:`prepare_contact_time` (shared with the soft runs at that t_c),
     made hard: its overlaps (≈ weight/K) are pushed apart and a gap of g t_c²/2 is opened under every grain
-    (:func:`~vibrobed.engines.event.simulation.hard_rest_state`); the grains start at rest."""
+    (:func:`~vibrobed.engines.event.preparation.hard_rest_state`); the grains start at rest."""
     import numpy as np
 
     from vibrobed.config.budget import steps_per_period as run_steps_per_period
     from vibrobed.engines.base import Prepared
-    from vibrobed.engines.event.simulation import hard_rest_state
+    from vibrobed.engines.event.preparation import hard_rest_state
     from vibrobed.engines.soft import kind as soft
 
     soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
