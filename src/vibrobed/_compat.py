@@ -40,8 +40,8 @@ MOVED = {
     "vibrobed.onsets": "vibrobed.analysis.onsets",
     "vibrobed.sequential": "vibrobed.analysis.sequential",
     "vibrobed.settle": "vibrobed.reproduction.adaptive",
-    "vibrobed.report": "vibrobed.reproduction.report",
-    "vibrobed.plots": "vibrobed.viz.figures",
+    "vibrobed.report": "vibrobed.reproduction",  # report.py split into rules, claims, sections, render, pipeline
+    "vibrobed.plots": "vibrobed.viz",  # plots.py split into viz (drawing) and analysis (what it computed)
     "vibrobed.trajectory": "vibrobed.viz.trajectory",
     "vibrobed.cli_animate": "vibrobed.cli.animate",
     "vibrobed.cli_collide": "vibrobed.cli.collide",

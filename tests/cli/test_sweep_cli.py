@@ -154,16 +154,17 @@ def test_sweep_cli_exit_1_and_lists_a_failed_point(tmp_path, capsys):
 
 
 def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
-    from vibrobed.reproduction import report
+    from vibrobed.reproduction import pipeline
 
-    real = report.reproduce
+    real = pipeline.reproduce
 
-    def tiny(out, quick=False, scheduler=None, workers=None, progress=True, settle=False, max_seeds=12, beyond=False):
-        assert quick is True and workers == 2 and scheduler is None and settle is False and beyond is False
-        fig3 = report.tiny_specs()["fig3"]  # one tiny sweep: the claims without data come out ambiguous
+    def tiny(out, quick=False, scheduler=None, workers=None, progress=True, adaptive_seeds=False, max_seeds=12,
+             beyond=False):
+        assert quick is True and workers == 2 and scheduler is None and adaptive_seeds is False and beyond is False
+        fig3 = pipeline.tiny_specs()["fig3"]  # one tiny sweep: the claims without data come out ambiguous
         return real(out, specs=[fig3], workers=workers, progress=progress, mode="tiny (test)")
 
-    monkeypatch.setattr(report, "reproduce", tiny)
+    monkeypatch.setattr(pipeline, "reproduce", tiny)
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with the unit tests: runs are reused
     assert main(["reproduce", "--out", str(out), "--quick", "--workers", "2", "--quiet"]) == 0
     printed = capsys.readouterr().out

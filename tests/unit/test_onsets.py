@@ -69,7 +69,7 @@ def test_report_section_from_the_committed_fig1_sweep(tmp_path):
     import shutil
     from pathlib import Path
 
-    from vibrobed.reproduction.report import _onset_blocks
+    from vibrobed.reproduction.sections import onset_blocks
 
     src = Path(__file__).resolve().parents[2] / "docs" / "paper" / "fig1"
     (tmp_path / "fig1").mkdir()
@@ -78,7 +78,7 @@ def test_report_section_from_the_committed_fig1_sweep(tmp_path):
     import xarray as xr
 
     n_tc = xr.open_dataset(src / "sweep.nc").sizes["contact_time"]
-    blocks = _onset_blocks(tmp_path, 0.09)
+    blocks = onset_blocks(tmp_path, 0.09)
     table = next(b for b in blocks if b[0] == "table")
     assert len(table[2]) == n_tc  # a row per t_c of Fig. 1
     with_onset = [row for row in table[2] if row[1] != "none in the grid"]

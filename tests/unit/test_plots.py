@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from vibrobed.reproduction.report import tiny_specs
+from vibrobed.analysis import curves, mobility, stats, sweeps
+from vibrobed.reproduction.pipeline import tiny_specs
 from vibrobed.runner.results import Result
 from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
 from vibrobed.viz import figures as plots
@@ -73,7 +74,7 @@ def test_fig3_is_the_seed_mean_field_drawn_four_times_longer(tiny):
     ds = load_sweep(tiny / "fig3")
     keys = ds["run_key"].isel(contact_time=0).values
     runs = [tiny / "runs" / str(k) for k in keys]
-    mean = plots.mean_field(runs)
+    mean = sweeps.mean_field(runs)
     fields = [Result.load(r).dataset["flux"] for r in runs]
     # cells a run never reached count as zero
     nz = max(f.sizes["cell_z"] for f in fields)
@@ -128,7 +129,7 @@ def test_mobile_fractions_by_region():
     disp[start[:, 1] == 7] = [2.5, 0.0]  # > 1 d0
     disp[0] = [0.0, 1.9]  # < 1 d0: does not count
     disp[5] = [-3.0, 0.0]  # second row
-    f = plots.mobile_fractions(start, disp, diameter=2.0, width=8.0)
+    f = mobility.mobile_fractions(start, disp, diameter=2.0, width=8.0)
     assert f["top"] == 1.0 and f["all"] == 5 / 16
     assert f["lower"] == 1 / 8 and f["upper"] == 4 / 8
     assert f["below_top"] == 1 / 12
@@ -136,17 +137,17 @@ def test_mobile_fractions_by_region():
 
 def test_log_crossing_and_seed_stats():
     x = [0.01, 0.1, 1.0]
-    assert plots.log_crossing(x, [10.0, 2.0, 0.0], 1.0) == [pytest.approx(10 ** -0.5)]
-    assert plots.log_crossing(x, [10.0, 2.0, 1.5], 1.0) == []
-    assert plots.log_crossing(x, [0.0, 2.0, 0.5], 1.0, "up") == [pytest.approx(10 ** -1.5)]
-    assert plots.log_crossing(x, [100.0, 10.0, 0.1], 1.0, ylog=True) == [pytest.approx(10 ** -0.5)]  # log-log straight
-    s = plots.stat_of([1.0, 2.0, np.nan, 3.0])
+    assert curves.log_crossing(x, [10.0, 2.0, 0.0], 1.0) == [pytest.approx(10 ** -0.5)]
+    assert curves.log_crossing(x, [10.0, 2.0, 1.5], 1.0) == []
+    assert curves.log_crossing(x, [0.0, 2.0, 0.5], 1.0, "up") == [pytest.approx(10 ** -1.5)]
+    assert curves.log_crossing(x, [100.0, 10.0, 0.1], 1.0, ylog=True) == [pytest.approx(10 ** -0.5)]  # log-log straight
+    s = stats.stat_of([1.0, 2.0, np.nan, 3.0])
     assert (s.mean, s.n) == (2.0, 3) and s.se == pytest.approx(1 / math.sqrt(3))
-    assert math.isnan(plots.stat_of([4.0]).se) and plots.stat_of([]).n == 0
+    assert math.isnan(stats.stat_of([4.0]).se) and stats.stat_of([]).n == 0
     import xarray as xr
 
     da = xr.DataArray([[1.0, 3.0], [2.0, np.nan]], dims=("alpha", "seed"))
-    mean, se, n = plots.seed_stats(da)
+    mean, se, n = stats.seed_stats(da)
     assert mean.values.tolist() == [2.0, 2.0] and n.values.tolist() == [2, 1]
     assert se.values[0] == pytest.approx(1.0) and math.isnan(se.values[1])
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from vibrobed.analysis.stats import Stat
-from vibrobed.reproduction import report
-from vibrobed.reproduction.report import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
+from vibrobed.analysis.stats import Stat, spearman
+from vibrobed.reproduction import beyond, claims, pipeline, render, rules
+from vibrobed.reproduction.rules import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
 
 SEEDS = [0, 1, 2]
 FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
@@ -50,47 +50,47 @@ def paperlike_J(tc, a):
 
 # -- the verdict algebra -------------------------------------------------------------------
 def test_greater_and_combine():
-    assert report.greater(Stat(2.0, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == REPRODUCED
-    assert report.greater(Stat(1.1, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == AMBIGUOUS  # right sign, < 2 s.e.
-    assert report.greater(Stat(0.9, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == NOT_REPRODUCED
-    assert report.greater(Stat(1.0, math.nan, 1), Stat(0.5, 0.1, 3)).verdict == AMBIGUOUS  # one seed: no error bar
-    assert report.greater(Stat(0.5, 0.1, 3), report.constant(0.2)).verdict == REPRODUCED
-    assert report.combine([REPRODUCED, REPRODUCED]) == REPRODUCED
-    assert report.combine([REPRODUCED, AMBIGUOUS]) == AMBIGUOUS
-    assert report.combine([AMBIGUOUS, NOT_REPRODUCED, REPRODUCED]) == NOT_REPRODUCED
-    assert report.combine([]) == AMBIGUOUS
-    assert report.spearman([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)
-    assert report.spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
-    assert math.isnan(report.spearman([1, 2], [1, 2]))
+    assert rules.greater(Stat(2.0, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == REPRODUCED
+    assert rules.greater(Stat(1.1, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == AMBIGUOUS  # right sign, < 2 s.e.
+    assert rules.greater(Stat(0.9, 0.1, 3), Stat(1.0, 0.1, 3)).verdict == NOT_REPRODUCED
+    assert rules.greater(Stat(1.0, math.nan, 1), Stat(0.5, 0.1, 3)).verdict == AMBIGUOUS  # one seed: no error bar
+    assert rules.greater(Stat(0.5, 0.1, 3), rules.constant(0.2)).verdict == REPRODUCED
+    assert rules.combine([REPRODUCED, REPRODUCED]) == REPRODUCED
+    assert rules.combine([REPRODUCED, AMBIGUOUS]) == AMBIGUOUS
+    assert rules.combine([AMBIGUOUS, NOT_REPRODUCED, REPRODUCED]) == NOT_REPRODUCED
+    assert rules.combine([]) == AMBIGUOUS
+    assert spearman([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)
+    assert spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
+    assert math.isnan(spearman([1, 2], [1, 2]))
 
 
 # -- claim 1 ---------------------------------------------------------------------------------
 def test_claim1_rise_and_fall():
-    v = report.claim1(fig1_ds(paperlike_J))
+    v = claims.claim1(fig1_ds(paperlike_J))
     assert v.verdict == REPRODUCED and len(v.rows) == len(FIG1_TC)
 
 
 def test_claim1_flat_is_not_reproduced_and_no_fall_is_ambiguous():
-    assert report.claim1(fig1_ds(lambda tc, a: 1.0)).verdict != REPRODUCED
-    falling = report.claim1(fig1_ds(lambda tc, a: 4.0 - a))  # largest at the smallest α
+    assert claims.claim1(fig1_ds(lambda tc, a: 1.0)).verdict != REPRODUCED
+    falling = claims.claim1(fig1_ds(lambda tc, a: 4.0 - a))  # largest at the smallest α
     assert falling.verdict == NOT_REPRODUCED and falling.parts["(a) rise with α"] == NOT_REPRODUCED
-    rising = report.claim1(fig1_ds(lambda tc, a: a))  # rises, never dilutes within the grid
+    rising = claims.claim1(fig1_ds(lambda tc, a: a))  # rises, never dilutes within the grid
     assert rising.parts["(a) rise with α"] == REPRODUCED
     assert rising.parts["(b) fall at large α"] == AMBIGUOUS and rising.verdict == AMBIGUOUS
 
 
 # -- claim 2 ---------------------------------------------------------------------------------
 def test_claim2_onsets_like_the_paper():
-    v = report.claim2(fig1_ds(paperlike_J))
+    v = claims.claim2(fig1_ds(paperlike_J))
     assert v.verdict == REPRODUCED
     assert v.data["onsets"][0.141] == 1.0 and v.data["onsets"][0.1] == 1.25
     assert v.data["onsets"][0.00316] == 3.0  # first grid point clearly above baseline and the minimum rise
 
 
 def test_claim2_late_onset_for_large_tc_or_early_for_small_is_not_reproduced():
-    late = report.claim2(fig1_ds(lambda tc, a: max(0.0, a - 1.9)))  # every t_c starts near α = 2
+    late = claims.claim2(fig1_ds(lambda tc, a: max(0.0, a - 1.9)))  # every t_c starts near α = 2
     assert late.verdict == NOT_REPRODUCED and late.parts["large t_c = 0.141"] == NOT_REPRODUCED
-    early = report.claim2(fig1_ds(lambda tc, a: max(0.0, a - 0.8)))  # the smallest t_c starts at α ≈ 1 too
+    early = claims.claim2(fig1_ds(lambda tc, a: max(0.0, a - 0.8)))  # the smallest t_c starts at α ≈ 1 too
     assert early.parts["large t_c = 0.141"] == REPRODUCED
     assert early.parts["smallest t_c = 0.00316"] == NOT_REPRODUCED and early.verdict == NOT_REPRODUCED
 
@@ -100,20 +100,20 @@ def test_claim2_negligible_flux_is_not_an_onset():
     def J(tc, a):
         return paperlike_J(tc, a) if tc != 0.00316 else (0.02 if a >= 1 else 0.0)
 
-    v = report.claim2(fig1_ds(J, spread=1e-4))
+    v = claims.claim2(fig1_ds(J, spread=1e-4))
     assert v.data["onsets"][0.00316] is None and v.parts["smallest t_c = 0.00316"] == REPRODUCED
 
 
 # -- claim 3 ---------------------------------------------------------------------------------
 def test_claim3_J_falls_with_tc():
-    v = report.claim3(fig4_ds(lambda t: 2 + math.log10(t), lambda t: 1.0))
+    v = claims.claim3(fig4_ds(lambda t: 2 + math.log10(t), lambda t: 1.0))
     assert v.verdict == REPRODUCED and v.data["rho"] > 0.9
 
 
 def test_claim3_J_rising_as_tc_falls_or_flat():
-    v = report.claim3(fig4_ds(lambda t: -math.log10(t), lambda t: 1.0))
+    v = claims.claim3(fig4_ds(lambda t: -math.log10(t), lambda t: 1.0))
     assert v.verdict == NOT_REPRODUCED
-    flat = report.claim3(fig4_ds(lambda t: 1.0, lambda t: 1.0, spread=0.3))
+    flat = claims.claim3(fig4_ds(lambda t: 1.0, lambda t: 1.0, spread=0.3))
     assert flat.verdict != REPRODUCED
 
 
@@ -132,15 +132,15 @@ def _fr(lower, upper, top, below_top):
 
 
 def test_claim4_whole_volume_upper_half_top_layer():
-    v = report.claim4(fractions({0.222: _fr(0.6, 0.9, 1.0, 0.7), 0.1: _fr(0.05, 0.7, 0.95, 0.3),
+    v = claims.claim4(fractions({0.222: _fr(0.6, 0.9, 1.0, 0.7), 0.1: _fr(0.05, 0.7, 0.95, 0.3),
                                  0.01: _fr(0.0, 0.15, 0.6, 0.02)}))
     assert v.verdict == REPRODUCED and len(v.parts) == 5
 
 
 def test_claim4_all_still_or_all_moving_is_not_reproduced():
-    still = report.claim4(fractions({t: _fr(0.02, 0.05, 0.2, 0.03) for t in (0.222, 0.1, 0.01)}))
+    still = claims.claim4(fractions({t: _fr(0.02, 0.05, 0.2, 0.03) for t in (0.222, 0.1, 0.01)}))
     assert still.verdict == NOT_REPRODUCED and still.parts["t_c = 0.222: lower half convects"] == NOT_REPRODUCED
-    moving = report.claim4(fractions({t: _fr(0.8, 0.9, 1.0, 0.85) for t in (0.222, 0.1, 0.01)}))
+    moving = claims.claim4(fractions({t: _fr(0.8, 0.9, 1.0, 0.85) for t in (0.222, 0.1, 0.01)}))
     assert moving.verdict == NOT_REPRODUCED and moving.parts["t_c = 0.01: still below the top layer"] == NOT_REPRODUCED
 
 
@@ -151,17 +151,17 @@ def _step(t, at):  # J jumps between the grid points around ``at``
 
 def test_claim5_sigma_crosses_one_where_J_jumps():
     # σ ∝ 1/t_c crossing 1 at t_c ≈ 0.04; J jumps between 0.0316 and 0.0562; σ(0.00316) ≈ 13 ≫ 3
-    v = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.04 / t))
+    v = claims.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.04 / t))
     assert v.verdict == REPRODUCED
     assert v.data["t_sigma"] == pytest.approx(0.04, rel=0.1)
 
 
 def test_claim5_far_apart_or_small_sigma_is_not_reproduced():
-    far = report.claim5(fig4_ds(lambda t: _step(t, 0.15), lambda t: 0.006 / t))  # σ = 1 at 0.006, J jumps at 0.15
+    far = claims.claim5(fig4_ds(lambda t: _step(t, 0.15), lambda t: 0.006 / t))  # σ = 1 at 0.006, J jumps at 0.15
     assert far.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED and far.verdict == NOT_REPRODUCED
-    small = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.005 / t))  # σ(0.00316) ≈ 1.6 < 3
+    small = claims.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.005 / t))  # σ(0.00316) ≈ 1.6 < 3
     assert small.parts["σ(t_c = 0.00316) > 3"] == NOT_REPRODUCED
-    never = report.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 5.0))  # σ never drops below 1
+    never = claims.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 5.0))  # σ never drops below 1
     assert never.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED
 
 
@@ -174,17 +174,17 @@ def walls_ds(J20, J1, spread=0.05, seed=0):
 
 
 def test_claim6_weaker_without_wall_dissipation():
-    assert report.claim6(walls_ds([2.0, 1.5], [1.0, 0.5])).verdict == REPRODUCED
+    assert claims.claim6(walls_ds([2.0, 1.5], [1.0, 0.5])).verdict == REPRODUCED
 
 
 def test_claim6_stronger_or_equal_without_wall_dissipation():
-    assert report.claim6(walls_ds([1.0, 0.5], [2.0, 1.5])).verdict == NOT_REPRODUCED
-    assert report.claim6(walls_ds([2.0, 1.52], [1.0, 1.5], spread=0.3)).verdict != REPRODUCED
+    assert claims.claim6(walls_ds([1.0, 0.5], [2.0, 1.5])).verdict == NOT_REPRODUCED
+    assert claims.claim6(walls_ds([2.0, 1.52], [1.0, 1.5], spread=0.3)).verdict != REPRODUCED
 
 
 def test_missing_sweeps_give_ambiguous_verdicts():
-    for v in (report.claim1(None), report.claim2(None), report.claim3(None), report.claim4(None),
-              report.claim5(None), report.claim6(None)):
+    for v in (claims.claim1(None), claims.claim2(None), claims.claim3(None), claims.claim4(None),
+              claims.claim5(None), claims.claim6(None)):
         assert v.verdict == AMBIGUOUS and v.notes[0].startswith("no data")
 
 
@@ -192,7 +192,7 @@ def test_missing_sweeps_give_ambiguous_verdicts():
 @pytest.fixture(scope="module")
 def tiny_report(tmp_path_factory):
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with the other modules: runs are reused
-    path = report.reproduce(out, specs=report.tiny_specs(), workers=2, progress=False, mode="tiny (test)")
+    path = pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=2, progress=False, mode="tiny (test)")
     return out, path
 
 
@@ -228,8 +228,8 @@ def test_report_states_run_time_machine_and_parameters(tiny_report):
 def test_reproduce_again_recomputes_nothing(tiny_report):
     out, _ = tiny_report
     before = (out / "verdicts.json").read_text()
-    fig3 = report.tiny_specs()["fig3"]  # one sweep is enough (and quick to plot)
-    report.reproduce(out, specs=[fig3], workers=2, progress=False, mode="tiny (test)")
+    fig3 = pipeline.tiny_specs()["fig3"]  # one sweep is enough (and quick to plot)
+    pipeline.reproduce(out, specs=[fig3], workers=2, progress=False, mode="tiny (test)")
     meta = json.loads((out / "reproduce.json").read_text())
     assert meta["computed"] == 0 and meta["reused"] == len(list(fig3.points()))
     assert (out / "verdicts.json").read_text() == before  # same runs, same verdicts
@@ -241,7 +241,7 @@ def test_html_renders_the_markdown_and_escapes_text(tmp_path):
     Image.new("RGB", (4, 3), "white").save(tmp_path / "f.png")
     md = ("# Title\n\nJ > 2 and <script>x</script> with **bold** and `code`.\n\n| a | b |\n|---|---|\n| 1 \\| 2 | 3 |\n\n"
           "![a figure](f.png)\n")
-    html = report.render_html(md, tmp_path)
+    html = render.render_html(md, tmp_path)
     assert "<h1>Title</h1>" in html and "<strong>bold</strong>" in html and "<code>code</code>" in html
     assert "&lt;script&gt;" in html and "<script>" not in html and "J &gt; 2" in html
     assert "<table>" in html and "<td>1 | 2</td>" in html
@@ -259,7 +259,7 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
         assert "not yet run" not in row and row.count("**") == 4
     assert "The hard-disk limit t_c → 0 (the event-driven engine): not yet run." in md
     # without the models sweep, every row says so and holds no number
-    blocks = report.beyond_blocks(tmp_path)
+    blocks = beyond.beyond_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
     assert all(r[1] == r[2] == "not yet run" for r in rows)
 
@@ -268,7 +268,7 @@ def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_p
     from vibrobed.study.experiments import PREPARATIONS
     from vibrobed.study.sweep import SweepSpec, run_sweep
 
-    rows = next(b for b in report.preparation_blocks(tmp_path) if b[0] == "table")[2]
+    rows = next(b for b in beyond.preparation_blocks(tmp_path) if b[0] == "table")[2]
     assert [r[0] for r in rows] == ["2", "3", "5"] and all("not yet run" in r for r in rows)
     base = dict(n_grains=20, width=5.0, periods=4, transient=1, settle_time=40.0)
     for sp in (SweepSpec("preparation", {**base, "alpha": 2.0}, {"contact_time": [0.0316, 0.1, 0.222]}, (0, 1),
@@ -276,18 +276,18 @@ def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_p
                SweepSpec("preparation-onsets", base, {"contact_time": [0.1], "alpha": [1.0, 3.0]}, (0, 1),
                          variants=PREPARATIONS)):
         run_sweep(sp, tmp_path / sp.name, runs_dir=tmp_path / "runs", progress=False, workers=2)
-    blocks = report.preparation_blocks(tmp_path)
+    blocks = beyond.preparation_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
     for r in rows:
-        assert all(c.strip("*") in report.VERDICTS for c in r[1:4]) and r[4] in ("yes", "no")
+        assert all(c.strip("*") in VERDICTS for c in r[1:4]) and r[4] in ("yes", "no")
         assert r[4] == ("no" if len({c for c in r[1:4]}) == 1 else "yes")
 
 
 def test_reproduce_runs_the_experiments_beyond_the_paper_variant_by_variant(tmp_path_factory):
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # the first round's runs are reused
-    tiny = report.tiny_specs()
+    tiny = pipeline.tiny_specs()
     models = tiny.pop("models")
-    report.reproduce(out, specs={"fig4": tiny["fig4"]}, workers=2, progress=False, mode="tiny (test)",
+    pipeline.reproduce(out, specs={"fig4": tiny["fig4"]}, workers=2, progress=False, mode="tiny (test)",
                      beyond={"models": models})
     meta = json.loads((out / "reproduce.json").read_text())
     assert set(meta["phases_s"]) == {"first round", "beyond the paper"}

@@ -6,13 +6,13 @@ import pytest
 
 from vibrobed.analysis.sequential import boundary, looks
 from vibrobed.cli.main import main
-from vibrobed.reproduction import report
+from vibrobed.reproduction import pipeline, rules, sections
 
 
 @pytest.fixture(scope="module")
 def settled(tmp_path_factory):
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with test_report: the first round is reused
-    report.reproduce(out, specs=report.tiny_specs(), workers=2, progress=False, mode="tiny (test)", settle=True,
+    pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=2, progress=False, mode="tiny (test)", adaptive_seeds=True,
                      max_seeds=6)
     return out, json.loads((out / "settle.json").read_text()), json.loads((out / "verdicts.json").read_text())
 
@@ -26,8 +26,8 @@ def test_every_claim_is_decided_or_said_undecided_with_its_seeds(settled):
         list(boundary(2.0, looks(6), one_sample=True))[:n])
     for c in map(str, range(1, 7)):
         v = st["claims"][c]
-        assert v["verdict"] in report.VERDICTS
-        if v["verdict"] == report.AMBIGUOUS:
+        assert v["verdict"] in rules.VERDICTS
+        if v["verdict"] == rules.AMBIGUOUS:
             assert v["look"] is None and "undecided within 6 seeds" in v["note"] and v["seeds"] == 6
         else:
             assert v["look"] in (1, 2) and v["seeds"] == 3 * v["look"]
@@ -55,14 +55,14 @@ def test_a_decided_part_keeps_its_verdict(settled):
     _, st, _ = settled
     for v in st["claims"].values():
         for part, d in v["part_looks"].items():
-            assert d["seeds"] == 3 * d["look"] and d["verdict"] != report.AMBIGUOUS
-            if v["verdict"] != report.AMBIGUOUS:
+            assert d["seeds"] == 3 * d["look"] and d["verdict"] != rules.AMBIGUOUS
+            if v["verdict"] != rules.AMBIGUOUS:
                 assert v["parts"][part] == d["verdict"]
 
 
 def test_onsets_are_bisected_with_each_rows_seeds(settled):
     out, st, _ = settled
-    from vibrobed.reproduction.adaptive import REFINE, merged_fig1
+    from vibrobed.analysis.sweeps import REFINE, merged_fig1
     from vibrobed.study.sweep import load_sweep
 
     bis = st.get("bisection") or json.loads((out / "reproduce.json").read_text())["settle"]["bisection"]
@@ -94,11 +94,11 @@ def test_max_seeds_needs_settle_and_a_number(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("verdict, at_last, without, stands", [
-    (report.REPRODUCED, report.REPRODUCED, report.AMBIGUOUS, True),  # a margin established it
-    (report.NOT_REPRODUCED, report.NOT_REPRODUCED, report.AMBIGUOUS, True),
-    (report.NOT_REPRODUCED, report.AMBIGUOUS, report.NOT_REPRODUCED, False),  # a late onset made by the wide margin
-    (report.NOT_REPRODUCED, report.NOT_REPRODUCED, report.NOT_REPRODUCED, False),  # a wrong sign needs no margin
-    (report.REPRODUCED, report.AMBIGUOUS, report.AMBIGUOUS, False),
+    (rules.REPRODUCED, rules.REPRODUCED, rules.AMBIGUOUS, True),  # a margin established it
+    (rules.NOT_REPRODUCED, rules.NOT_REPRODUCED, rules.AMBIGUOUS, True),
+    (rules.NOT_REPRODUCED, rules.AMBIGUOUS, rules.NOT_REPRODUCED, False),  # a late onset made by the wide margin
+    (rules.NOT_REPRODUCED, rules.NOT_REPRODUCED, rules.NOT_REPRODUCED, False),  # a wrong sign needs no margin
+    (rules.REPRODUCED, rules.AMBIGUOUS, rules.AMBIGUOUS, False),
 ])
 def test_an_early_verdict_stands_only_where_the_margin_established_it(verdict, at_last, without, stands):
     from vibrobed.reproduction.adaptive import established
@@ -115,35 +115,35 @@ def test_realistic_onset_order_by_intervals():
         return Onset(None if math.isinf(lo) else (lo + hi) / 2, lo, hi, 3, 0.0)
 
     inf = math.inf
-    assert report.onset_not_earlier(o(2.6, 3.0), o(2.1, 2.5)) == report.REPRODUCED
-    assert report.onset_not_earlier(o(1.5, 1.9), o(2.1, 2.5)) == report.NOT_REPRODUCED
-    assert report.onset_not_earlier(o(2.2, 3.0), o(2.1, 2.5)) == report.AMBIGUOUS
-    assert report.onset_not_earlier(o(5.5, inf), o(2.1, 2.5)) == report.REPRODUCED  # beyond the grid at 0.001
-    assert report.onset_not_earlier(o(inf, inf), o(inf, inf)) == report.AMBIGUOUS  # neither has an onset
-    assert report.onset_not_earlier(o(1.5, 2.0), o(inf, inf)) == report.NOT_REPRODUCED
+    assert rules.onset_not_earlier(o(2.6, 3.0), o(2.1, 2.5)) == rules.REPRODUCED
+    assert rules.onset_not_earlier(o(1.5, 1.9), o(2.1, 2.5)) == rules.NOT_REPRODUCED
+    assert rules.onset_not_earlier(o(2.2, 3.0), o(2.1, 2.5)) == rules.AMBIGUOUS
+    assert rules.onset_not_earlier(o(5.5, inf), o(2.1, 2.5)) == rules.REPRODUCED  # beyond the grid at 0.001
+    assert rules.onset_not_earlier(o(inf, inf), o(inf, inf)) == rules.AMBIGUOUS  # neither has an onset
+    assert rules.onset_not_earlier(o(1.5, 2.0), o(inf, inf)) == rules.NOT_REPRODUCED
 
 
 @pytest.mark.slow
 def test_settle_runs_unchanged_on_a_dask_cluster(tmp_path):
     # the same rounds on a Dask LocalCluster give the same decisions and seed counts as on the process pool
-    tiny = report.tiny_specs()
+    tiny = pipeline.tiny_specs()
     specs = {k: tiny[k] for k in ("fig4", "walls")}
-    report.reproduce(tmp_path / "pool", specs=dict(specs), workers=2, progress=False, mode="tiny (test)", settle=True,
+    pipeline.reproduce(tmp_path / "pool", specs=dict(specs), workers=2, progress=False, mode="tiny (test)", adaptive_seeds=True,
                      max_seeds=6)
-    report.reproduce(tmp_path / "dask", specs=dict(specs), scheduler="local", workers=2, progress=False,
-                     mode="tiny (test)", settle=True, max_seeds=6)
+    pipeline.reproduce(tmp_path / "dask", specs=dict(specs), scheduler="local", workers=2, progress=False,
+                     mode="tiny (test)", adaptive_seeds=True, max_seeds=6)
     a, b = (json.loads((tmp_path / d / "settle.json").read_text()) for d in ("pool", "dask"))
     assert a["claims"] == b["claims"] and a["per_point"] == b["per_point"]
 
 
 def test_the_report_says_why_each_undecided_claim_stays_undecided(settled):
     out, st, _ = settled
-    why = report.why_undecided(out, st)
-    undecided = {c for c, v in st["claims"].items() if v["verdict"] == report.AMBIGUOUS}
+    why = sections.why_undecided(out, st)
+    undecided = {c for c, v in st["claims"].items() if v["verdict"] == rules.AMBIGUOUS}
     assert set(why) == undecided
     md = (out / "REPORT.md").read_text()
     for c in undecided:
-        open_parts = [p for p, v in st["claims"][c]["parts"].items() if v == report.AMBIGUOUS]
+        open_parts = [p for p, v in st["claims"][c]["parts"].items() if v == rules.AMBIGUOUS]
         assert len(why[c]) == len(open_parts) and all(line.startswith(p) for line, p in zip(why[c], open_parts))
     if undecided:
         assert "Why the undecided claims stay undecided" in md

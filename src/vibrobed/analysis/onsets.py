@@ -1,4 +1,4 @@
-"""Onsets of convection α_c(t_c) with uncertainty: a bootstrap over seeds (SPEC §13).
+"""Onsets of convection α_c(t_c) with uncertainty: a bootstrap over seeds (docs/report.md, "Settling the claims").
 
 The rule, fixed before any data:
 
@@ -17,7 +17,8 @@ The rule, fixed before any data:
 * Refinement: the next α to run is the midpoint of the grid interval that holds α_c
   (:func:`bisection_alpha`), which halves the grid's contribution to the uncertainty.
 
-Everything is vectorised over the resamples (NumPy), so a table of onsets takes milliseconds.
+Everything is vectorised over the resamples (NumPy), so a table of onsets takes milliseconds. The onset
+figure is :func:`vibrobed.viz.onsets.plot_onsets`.
 """
 
 from __future__ import annotations
@@ -117,37 +118,3 @@ def bisection_alpha(alphas, onset: Onset) -> float | None:
     """The α to run next: the midpoint of the grid interval that holds α_c (None without an onset)."""
     br = grid_bracket(alphas, onset)
     return None if br is None else 0.5 * (br[0] + br[1])
-
-
-def plot_onsets(table: dict[float, Onset], ax=None, alphas=None):
-    """The onset curve α_c(t_c) with its 90 % intervals (an open interval: an arrow up; no onset: a
-    triangle at the bottom of its interval) and, given the grid ``alphas`` (one list, or {t_c: list}
-    where bisection refined some rows), the grid interval that holds each α_c as a grey bar (the
-    uncertainty the interpolation leaves). Returns the axes."""
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5.6, 4.0))
-    tcs = np.array(sorted(table))
-    for k, tc in enumerate(tcs):
-        o = table[tc]
-        grid = alphas.get(tc) if isinstance(alphas, dict) else alphas
-        br = grid_bracket(grid, o) if grid is not None else None
-        if br is not None:
-            ax.plot([tc, tc], br, color="0.75", lw=8, solid_capstyle="butt", zorder=0,
-                    label="grid interval holding α_c" if k == 0 else None)
-        top = o.hi if math.isfinite(o.hi) else None
-        if o.value is not None:
-            lo, hi = o.value - o.lo, (top - o.value) if top is not None else 0.0
-            ax.errorbar([tc], [o.value], yerr=[[max(lo, 0.0)], [max(hi, 0.0)]], fmt="o", color="C0", capsize=3,
-                        label="α_c, 90 % bootstrap interval" if k == 0 else None)
-        if top is None and math.isfinite(o.lo):
-            ax.annotate("", xy=(tc, o.lo + 0.6), xytext=(tc, o.lo), arrowprops={"arrowstyle": "->", "color": "C3"})
-        if o.value is None and math.isfinite(o.lo):
-            ax.plot([tc], [o.lo], "^", color="C3")
-    ax.set_xscale("log")
-    ax.set_xlabel("contact time t_c [cs]")
-    ax.set_ylabel("onset α_c (90 % interval)")
-    ax.set_title("Onset of convection: bootstrap over seeds", fontsize=10)
-    ax.legend(fontsize=8, loc="upper right")
-    return ax

@@ -1,4 +1,4 @@
-"""A group-sequential design for settling the claims with more seeds (SPEC §13).
+"""A group-sequential design for settling the claims with more seeds (docs/report.md, "Settling the claims").
 
 Adding seeds until a test passes is optional stopping: looked at after every round, a
 fixed margin of k standard errors is crossed by chance far more often than once. The
@@ -113,7 +113,7 @@ def boundary(k: float, look_ns: tuple[int, ...], one_sample: bool = False) -> tu
 
 def look_margins(k_values, look_ns: tuple[int, ...], i: int) -> dict:
     """The margins in force at look ``i`` for each nominal k: {k: two-point margin, (k, "threshold"): margin
-    against a threshold}, the mapping :func:`vibrobed.reproduction.report.margins` takes."""
+    against a threshold}, the mapping :meth:`vibrobed.reproduction.rules.Judge.sequential` takes."""
     out: dict = {}
     for k in k_values:
         out[k] = boundary(k, look_ns)[i]

@@ -1,4 +1,4 @@
-"""Statistics over seeds (SPEC §10): mean ± standard error, and Spearman's rank correlation.
+"""Statistics over seeds (docs/report.md, "Statistics"): mean ± standard error, and Spearman's rank correlation.
 
 Every figure and verdict is a mean over seeds with its standard error, the sample standard
 deviation (ddof = 1) over sqrt(n) of the n finite values — :func:`scipy.stats.sem`.
@@ -41,6 +41,12 @@ def stat_of(values) -> Stat:
         return Stat(math.nan, math.nan, 0)
     se = float(stats.sem(v, ddof=1)) if n >= 2 else math.nan
     return Stat(float(np.mean(v)), se, n)
+
+
+def stats_along(da, dim: str) -> tuple[list[float], list[Stat]]:
+    """(coordinate values ascending, :func:`stat_of` over seeds at each) of a DataArray with dims (dim, seed)."""
+    xs = sorted(float(v) for v in da[dim].values)
+    return xs, [stat_of(da.sel({dim: x}).values) for x in xs]
 
 
 def seed_stats(da, dim: str = "seed"):

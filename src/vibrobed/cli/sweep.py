@@ -122,7 +122,7 @@ def cmd_reproduce(args) -> int:
     import json
 
     from vibrobed.cli.errors import UsageError
-    from vibrobed.reproduction.report import reproduce
+    from vibrobed.reproduction.pipeline import reproduce
 
     workers = _workers(args.workers) if args.workers is not None else None
     out = Path(args.out)
@@ -131,7 +131,7 @@ def cmd_reproduce(args) -> int:
     if args.max_seeds is not None and (isinstance(args.max_seeds, str) or not args.settle):
         raise UsageError(f"--max-seeds: takes a whole number of seeds >= 3, with --settle (got {args.max_seeds!r})")
     report = reproduce(out, quick=args.quick, scheduler=args.scheduler, workers=workers, progress=not args.quiet,
-                       settle=args.settle, max_seeds=args.max_seeds or 12, beyond=args.beyond)
+                       adaptive_seeds=args.settle, max_seeds=args.max_seeds or 12, beyond=args.beyond)
     print(f"wrote {report} and {report.with_suffix('.html')}")
     verdicts = json.loads((out / "verdicts.json").read_text())
     for k, v in verdicts.items():

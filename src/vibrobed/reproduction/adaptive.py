@@ -1,7 +1,7 @@
-"""The settled reproduction: seeds added in rounds until every claim is decided (SPEC §13).
+"""Adaptive seeds: seeds added in rounds until every claim is decided (docs/report.md, "Settling the claims").
 
-``vibrobed reproduce --settle [--max-seeds K]``. After the first round (3 seeds at every
-point) each claim's parts are judged with the margins of the group-sequential design of
+``vibrobed reproduce --settle [--max-seeds K]`` (``reproduce(adaptive_seeds=True)``,
+:func:`add_seed_rounds`). After the first round (3 seeds at every point) each claim's parts are judged with the margins of the group-sequential design of
 :mod:`vibrobed.analysis.sequential` for look 1. A part that is decided (reproduced or not reproduced)
 keeps that verdict; before the last look a part is decided only where the look's margin
 established it (:func:`established`); a claim is decided when all its parts are, or when one is decided "not
@@ -10,7 +10,7 @@ reproduced". The undecided parts get 3 more seeds at exactly the points that fee
 point of its sweep on the paper's grid), and are judged again at the next look, up to K
 seeds. The realistic t_c = 0.001 cs is not on the paper's grid, so it feeds no claim and gets
 no seeds here. The runs of every round go to the shared ``runs`` directory, so a killed
-settle loses only the runs in flight and resumes: the rounds are recomputed from the same
+study loses only the runs in flight and resumes: the rounds are recomputed from the same
 runs and reach the same decisions.
 
 :func:`refine_onsets` then bisects the α grid of Fig. 1 near each onset (the sweep
@@ -23,13 +23,17 @@ import dataclasses
 import json
 import math
 import re
+import warnings
 from pathlib import Path
 
 from vibrobed.analysis.sequential import DEFAULT_MAX_SEEDS, describe, look_margins, looks
+from vibrobed.analysis.sweeps import REFINE, merged_fig1, paper_grid
+from vibrobed.reproduction.claims import evaluate, onset_min_rise
+from vibrobed.reproduction.rules import AMBIGUOUS, K_SCAN, NOT_REPRODUCED, Judge, K, combine
 
 CLAIM_SWEEPS = {1: ("fig1",), 2: ("fig1",), 3: ("fig4",), 4: ("fig2",), 5: ("fig4",), 6: ("walls",)}
-SETTLE_FILE = "settle.json"
-REFINE = "fig1-refine"  # the bisection points of the onsets (sweep directory and name)
+ROUNDS_FILE = "settle.json"  # the record of the rounds (its 0.2 name kept: committed studies hold it)
+SETTLE_FILE = ROUNDS_FILE  # vibrobed 0.2's name of ROUNDS_FILE; goes in 0.4
 REFINE_LEVELS = 2  # bisections per onset: the grid interval that holds α_c shrinks fourfold
 _TC = re.compile(r"t_c = ([0-9.]+(?:e-?[0-9]+)?)")
 
@@ -90,42 +94,40 @@ def _seed_counts(out: Path, names) -> tuple[dict, dict]:
     return per_point, span
 
 
-def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, scheduler=None, workers=None,
-           progress: bool = True) -> dict:
-    """Run the rounds (the first round's runs may already exist) and return the settle record.
+def add_seed_rounds(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, scheduler=None,
+                    workers=None, progress: bool = True) -> dict:
+    """Run the rounds (the first round's runs may already exist) and return their record (written to
+    ``out/settle.json`` with every point's seed count).
 
     ``specs`` is updated in place with the seeds the rounds added (``extra_seeds``)."""
-    from vibrobed.reproduction.report import AMBIGUOUS, K_SCAN, NOT_REPRODUCED, K, combine, evaluate, margins
     from vibrobed.study.sweep import gather, run_configs, write_spec
 
     out = Path(out)
     ls = looks(max_seeds)
     for name, spec in specs.items():
         if len(spec.seeds) != ls[0]:
-            raise ValueError(f"settle: sweep {name!r} starts with {len(spec.seeds)} seeds, the design with {ls[0]}")
+            raise ValueError(f"adaptive seeds: sweep {name!r} starts with {len(spec.seeds)} seeds, the design with "
+                             f"{ls[0]}")
     runs = out / "runs"
     parts: dict[int, dict[str, dict]] = {}  # claim -> part -> {"verdict", "look", "seeds"} once decided
     claims: dict[int, dict] = {}
     rounds = []
     computed = 0
     last_look = len(ls) - 1
-    m_last = look_margins((K, K_SCAN), ls, last_look)
-    m_none = {k: math.inf for k in (K, K_SCAN, (K, "threshold"), (K_SCAN, "threshold"))}
+    judge_last = Judge.sequential(look_margins((K, K_SCAN), ls, last_look))
+    judge_none = Judge.sequential({k: math.inf for k in (K, K_SCAN, (K, "threshold"), (K_SCAN, "threshold"))})
     for i, n in enumerate(ls):
         if i > 0:
             configs = [cfg for spec in specs.values() for _, cfg in spec.points()]
             computed += run_configs(configs, runs, scheduler=scheduler, workers=workers, progress=progress,
-                                    desc=f"settle, look {i + 1} ({n} seeds)")
+                                    desc=f"adaptive seeds, look {i + 1} ({n} seeds)")
         for name, spec in specs.items():
             write_spec(spec, out / name, runs)
             gather(out / name, spec)
         m = look_margins((K, K_SCAN), ls, i)
-        with margins(m):
-            verdicts = evaluate(out)
-        with margins(m_last):
-            at_last = {v.claim: v.parts for v in evaluate(out)} if i < last_look else {}
-        with margins(m_none):
-            no_margin = {v.claim: v.parts for v in evaluate(out)} if i < last_look else {}
+        verdicts = evaluate(out, Judge.sequential(m))
+        at_last = {v.claim: v.parts for v in evaluate(out, judge_last)} if i < last_look else {}
+        no_margin = {v.claim: v.parts for v in evaluate(out, judge_none)} if i < last_look else {}
         now, still_open = {}, {}
         for v in verdicts:
             now[v.claim] = v.verdict
@@ -171,22 +173,15 @@ def settle(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MAX_SEEDS, 
               "claims": {str(c): claims[c] for c in sorted(claims)}, "seeds_per_point": span, "computed": computed}
     from vibrobed.runner.results import atomic_write_text
 
-    atomic_write_text(out / SETTLE_FILE, json.dumps({**record, "per_point": per_point}, indent=2) + "\n")
+    atomic_write_text(out / ROUNDS_FILE, json.dumps({**record, "per_point": per_point}, indent=2) + "\n")
     return record
 
 
-def merged_fig1(out: Path):
-    """The fig1 sweep with the bisection points of ``fig1-refine`` merged along α (NaN where not run)."""
-    import xarray as xr
-
-    from vibrobed.study.sweep import load_sweep
-
-    ds = load_sweep(out / "fig1")
-    if not (out / REFINE / "sweep.nc").exists():
-        return ds
-    ref = load_sweep(out / REFINE)
-    keep = ["J", "sigma", "status"]
-    return xr.merge([ds[keep], ref[keep]], join="outer", compat="no_conflicts")
+def settle(out: str | Path, specs: dict, **kw) -> dict:
+    """vibrobed 0.2's name of :func:`add_seed_rounds` (it collides with settling a bed); goes in 0.4."""
+    warnings.warn("vibrobed.reproduction.adaptive.settle is deprecated since vibrobed 0.3 and goes in 0.4: "
+                  "use add_seed_rounds", DeprecationWarning, stacklevel=2)
+    return add_seed_rounds(out, specs, **kw)
 
 
 def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, scheduler=None, workers=None,
@@ -200,7 +195,6 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
     import numpy as np
 
     from vibrobed.analysis.onsets import bisection_alpha, onset_table
-    from vibrobed.reproduction.report import onset_min_rise, paper_grid
     from vibrobed.study.sweep import SweepSpec, gather, load_sweep, point_label, run_configs, write_spec
 
     out = Path(out)

@@ -1,0 +1,128 @@
+"""Sweep data as the figures and the report read it: a sweep directory loaded with its spec and runs,
+the paper's t_c grid, Fig. 1 merged with its bisection points, and the flux field averaged over runs.
+
+A sweep directory (:mod:`vibrobed.study.sweep`) holds ``sweep.json`` (the spec), ``sweep.nc``
+(one value per grid point and seed) and points at its runs directory; every function here reads
+those files and computes nothing that a run has not stored.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+REFINE = "fig1-refine"  # the sweep of the bisection points near the onsets of Fig. 1 (directory and name)
+
+
+@dataclass
+class SweepData:
+    """A loaded sweep: dataset, spec (if known), runs directory (if known)."""
+
+    ds: Any
+    spec: Any = None
+    runs: Path | None = None
+    directory: Path | None = None
+
+    @property
+    def base(self) -> dict[str, Any]:
+        """The full config of the sweep's base (grid fields at their defaults)."""
+        return json.loads(self.ds.attrs.get("base_config", "{}"))
+
+    @property
+    def grid_dims(self) -> list[str]:
+        """The swept fields (the dims of ``J`` other than ``seed``)."""
+        return [d for d in self.ds["J"].dims if d != "seed"]
+
+    @property
+    def n_seeds(self) -> int:
+        """The number of seeds of the sweep."""
+        return int(self.ds.sizes.get("seed", 1))
+
+    def run_dirs(self, **point) -> list[tuple[int, Path]]:
+        """(seed, run directory) of the finished runs at ``point`` (a value per grid dim)."""
+        if self.runs is None:
+            raise ValueError("this figure needs the runs: pass the sweep directory, not a dataset")
+        sel = self.ds.sel(point)
+        out = []
+        for s in sel["seed"].values:
+            one = sel.sel(seed=s)
+            if str(one["status"].values) == "ok":
+                out.append((int(s), self.runs / str(one["run_key"].values)))
+        return out
+
+
+def load(source) -> SweepData:
+    """A sweep directory (str/Path), a :class:`SweepData`, or an xarray Dataset."""
+    if isinstance(source, SweepData):
+        return source
+    if isinstance(source, str | Path):
+        from vibrobed.study.sweep import load_spec, load_sweep, runs_dir_of
+
+        d = Path(source)
+        return SweepData(load_sweep(d), load_spec(d), runs_dir_of(d), d)
+    return SweepData(source)
+
+
+def sweep_or_none(out: str | Path, name: str):
+    """The gathered sweep ``out/name`` (its ``sweep.nc``), or None where it has not been gathered."""
+    from vibrobed.study.sweep import load_sweep
+
+    out = Path(out)
+    return load_sweep(out / name) if (out / name / "sweep.nc").exists() else None
+
+
+def paper_grid(ds):
+    """``ds`` without the realistic t_c (0.001 cs) that the full Fig. 1 and Fig. 4 sweeps add to the paper's
+    grid: the claims' rules were written for the paper's t_c (claim 2's smallest t_c is the paper's 0.00316 cs),
+    so they are judged on those alone; the report's section on the realistic t_c reports the added point."""
+    from vibrobed.study.experiments import REALISTIC_TC
+
+    if ds is None or "contact_time" not in ds.dims:
+        return ds
+    keep = [t for t in ds["contact_time"].values.tolist() if not math.isclose(t, REALISTIC_TC)]
+    return ds.sel(contact_time=keep) if 0 < len(keep) < ds.sizes["contact_time"] else ds
+
+
+def at_contact_time(ds, tc: float):
+    """``ds`` at the contact time that matches ``tc`` (``math.isclose``; None if none does)."""
+    hit = [t for t in ds["contact_time"].values.tolist() if math.isclose(t, tc)]
+    return ds.sel(contact_time=hit[0]) if hit else None
+
+
+def unfinished(ds) -> str:
+    """'' when every run of ``ds`` that was asked for has finished (ok or failed), else 'k of n runs finished'."""
+    st = ds["status"].values.ravel().tolist()
+    asked = [x for x in st if x != "not asked"]
+    done = sum(x in ("ok", "failed") for x in asked)
+    return "" if done == len(asked) else f"{done} of {len(asked)} runs finished"
+
+
+def merged_fig1(out: str | Path):
+    """The fig1 sweep of ``out`` with the bisection points of ``fig1-refine`` merged along α (NaN where not run)."""
+    import xarray as xr
+
+    from vibrobed.study.sweep import load_sweep
+
+    out = Path(out)
+    ds = load_sweep(out / "fig1")
+    if not (out / REFINE / "sweep.nc").exists():
+        return ds
+    ref = load_sweep(out / REFINE)
+    keep = ["J", "sigma", "status"]
+    return xr.merge([ds[keep], ref[keep]], join="outer", compat="no_conflicts")
+
+
+def mean_field(run_dirs: list[Path]):
+    """The flux field J̃ (Eq. 7) [cells/sample] averaged over runs (cells a run never reached count as zero)."""
+    import xarray as xr
+
+    from vibrobed.runner.results import Result
+
+    fields = [Result.load(d).dataset["flux"] for d in run_dirs]
+    if not fields:
+        return None
+    stacked = xr.concat(fields, dim="run", join="outer", fill_value=0.0)
+    return stacked.mean("run")
