@@ -177,7 +177,7 @@ def test_a_sweep_checks_every_point_before_writing_anything(tmp_path):
 
 
 def test_reproduce_checks_every_point_before_writing_anything(tmp_path):
-    from vibrobed.reproduction.report import reproduce
+    from vibrobed.reproduction import reproduce
 
     good = SweepSpec("fig3", TINY, {"contact_time": [0.1]}, (0,))
     long = SweepSpec("fig4", TINY, {"contact_time": [0.1, 1e-9]}, (0,))
