@@ -295,3 +295,29 @@ def test_reproduce_runs_the_experiments_beyond_the_paper_variant_by_variant(tmp_
     assert (ds["status"] == "ok").all() and list(ds["variant"].values) == list(models.variants)
     md = (out / "REPORT.md").read_text()
     assert all(label in md for label in models.variants)
+
+
+# -- the judge -------------------------------------------------------------------------------
+def test_a_judge_holds_its_margins_and_the_fixed_rule_is_the_default():
+    a, b = Stat(1.5, 0.1, 3), Stat(1.0, 0.1, 3)  # Δ = 0.5, se = sqrt(0.1² + 0.1²): z = 3.54
+    fixed = rules.FIXED.greater(a, b)
+    assert fixed.verdict == REPRODUCED and fixed.k == rules.K and fixed.z == pytest.approx(0.5 / math.sqrt(0.02))
+    assert rules.greater(a, b) == fixed and rules.FIXED.greater(b, a).verdict == NOT_REPRODUCED  # any wrong sign
+    wide = rules.Judge.sequential({rules.K: 4.0, (rules.K, "threshold"): 6.0})
+    c = wide.greater(a, b)
+    assert c.verdict == AMBIGUOUS and c.k == 4.0  # 3.54 < 4
+    assert wide.greater(b, a).verdict == AMBIGUOUS  # both directions alike: −3.54 > −4 is no verdict
+    assert wide.greater(Stat(0.0, 0.1, 3), b).verdict == NOT_REPRODUCED  # z = −7.1 < −4
+    assert wide.greater(a, b, rules.K_SCAN).k == rules.K_SCAN  # a k it does not map is used as it is
+    # against an exact number the threshold margin holds: z = (0.7 − 0.2)/0.1 = 5
+    t = wide.greater(Stat(0.7, 0.1, 3), rules.constant(0.2))
+    assert t.k == 6.0 and t.verdict == AMBIGUOUS
+    assert rules.FIXED.greater(Stat(0.7, 0.1, 3), rules.constant(0.2)).verdict == REPRODUCED
+    assert rules.Judge({rules.K: 4.0}).margin(rules.K, threshold=True) == 4.0  # no threshold margin: the pair's
+    with pytest.raises(TypeError):
+        wide.margins[rules.K] = 1.0  # a judge does not change once made
+    # the claims judge by the judge they are given, and by the fixed rule without one
+    walls = walls_ds([2.0, 1.5], [1.0, 0.5])
+    assert claims.claim6(walls).verdict == REPRODUCED
+    assert claims.claim6(walls, rules.Judge.sequential({rules.K: math.inf})).verdict == AMBIGUOUS
+    assert rules.FIXED.margins == {} and not rules.FIXED.symmetric  # judging with margins left the default alone

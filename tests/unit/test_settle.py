@@ -149,3 +149,35 @@ def test_the_report_says_why_each_undecided_claim_stays_undecided(settled):
         assert "Why the undecided claims stay undecided" in md
     verdicts = json.loads((out / "verdicts.json").read_text())
     assert {c for c, v in verdicts.items() if "undecided" in v} == undecided
+
+
+def test_the_0_2_names_still_work_with_a_deprecation_warning(tmp_path):
+    from vibrobed.reproduction import adaptive
+
+    with pytest.warns(DeprecationWarning, match="adaptive_seeds"):
+        pipeline.reproduce(tmp_path / "a", specs={}, progress=False, settle=True, max_seeds=6)
+    meta = json.loads((tmp_path / "a" / "reproduce.json").read_text())
+    assert meta["settle"]["looks"] == [3, 6] and set(meta["settle"]["claims"]) == {str(k) for k in range(1, 7)}
+    with pytest.warns(DeprecationWarning, match="add_seed_rounds"):
+        record = adaptive.settle(tmp_path / "b", {}, max_seeds=6)
+    assert record["claims"] == meta["settle"]["claims"]  # no data: the same six undecided claims
+    assert adaptive.SETTLE_FILE == adaptive.ROUNDS_FILE == "settle.json"
+
+
+def test_the_0_2_module_paths_hold_their_0_2_names():
+    import importlib
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        report, plots, settle = (importlib.import_module(f"vibrobed.{m}") for m in ("report", "plots", "settle"))
+    for name in ("reproduce", "write_report", "evaluate", "claim1", "claim4", "greater", "combine", "paper_grid",
+                 "fractions_dataset", "stats_along", "spearman", "settled_blocks", "RULE2", "ONSET_MIN_RISE", "K_SCAN"):
+        assert hasattr(report, name), name
+    for name in ("fig1", "plot_sweep", "load", "SweepData", "mobile_fractions", "run_mobile_fractions", "mean_field",
+                 "log_crossing", "seed_stats", "stat_of", "MOVE_THRESHOLD_D0", "onsets_by_variant", "save"):
+        assert hasattr(plots, name), name
+    assert not hasattr(plots, "Stat") and not hasattr(report, "margins")  # gone: vibrobed.analysis.stats, a Judge
+    for name in ("settle", "add_seeds", "feeds", "established", "merged_fig1", "refine_onsets", "REFINE", "SETTLE_FILE"):
+        assert hasattr(settle, name), name
+    assert report.reproduce is pipeline.reproduce and settle.settle is not settle.add_seed_rounds
