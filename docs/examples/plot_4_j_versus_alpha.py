@@ -5,7 +5,7 @@ J versus α on a small grid
 A sweep: every point of a grid (here α × t_c) and two seeds, each run into its own directory,
 gathered into one xarray Dataset. :func:`vibrobed.viz.figures.fig1` draws the paper's Fig. 1 from it
 (mean ± standard error over seeds, single seeds faint) and
-:func:`vibrobed.study.sweep.summary_table` gives the numbers. Small and short as it is (40 grains,
+:func:`vibrobed.analysis.sweeps.summary_table` gives the numbers. Small and short as it is (40 grains,
 10 periods), the sweep shows the paper's trends: hardly any flux up to α = 1, then J rising
 with α, and weaker convection at the shorter contact time.
 """
@@ -14,7 +14,8 @@ import tempfile
 
 import matplotlib.pyplot as plt
 
-from vibrobed.study.sweep import SweepSpec, run_sweep, summary_table
+from vibrobed.analysis.sweeps import summary_table
+from vibrobed.study.sweep import SweepSpec, run_sweep
 from vibrobed.viz import figures as plots
 
 spec = SweepSpec(

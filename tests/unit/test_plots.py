@@ -187,7 +187,7 @@ def test_every_figure_draws_on_the_axes_it_is_given(tiny):
 
 
 def test_sweep_summary_table_is_the_seed_mean_and_standard_error(tiny):
-    from vibrobed.study.sweep import summary_table
+    from vibrobed.analysis.sweeps import summary_table
 
     ds = load_sweep(tiny / "walls")
     table = summary_table(ds, ("J", "sigma"))

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from vibrobed.analysis.stats import seed_stats
+
 REFINE = "fig1-refine"  # the sweep of the bisection points near the onsets of Fig. 1 (directory and name)
 
 
@@ -126,3 +128,28 @@ def mean_field(run_dirs: list[Path]):
         return None
     stacked = xr.concat(fields, dim="run", join="outer", fill_value=0.0)
     return stacked.mean("run")
+
+
+def summary_table(ds, variables=("J", "sigma", "h_cm", "v0")):
+    """Mean and standard error over seeds per grid point of a sweep dataset, as a pandas DataFrame.
+
+    One row per grid point (indexed by the swept fields), columns ``<var>`` and ``<var>_se``
+    for each of ``variables`` (:func:`vibrobed.analysis.stats.seed_stats`: failed or missing runs left
+    out), and ``ok`` / ``failed`` / ``missing``, the number of seeds of each status. A sweep
+    dataset is a plain xarray Dataset (Jupyter shows xarray's own view); a DataFrame shows
+    itself as a table.
+    """
+    import pandas as pd
+
+    columns = {}
+    for var in variables:
+        mean, se, _ = seed_stats(ds[var])
+        columns[var], columns[f"{var}_se"] = mean, se
+    for state in ("ok", "failed", "missing"):
+        columns[state] = (ds["status"] == state).sum("seed")
+    grid = [d for d in ds["J"].dims if d != "seed"]
+    if not grid:
+        return pd.DataFrame({k: [float(v.values)] for k, v in columns.items()})
+    frame = pd.DataFrame({k: v.transpose(*grid).values.ravel() for k, v in columns.items()},
+                         index=pd.MultiIndex.from_product([ds[d].values for d in grid], names=grid))
+    return frame.astype({s: int for s in ("ok", "failed", "missing")})

@@ -374,28 +374,13 @@ def load_sweep(out: str | Path):
         return ds.load()
 
 
-def summary_table(ds, variables=("J", "sigma", "h_cm", "v0")):
-    """Mean and standard error over seeds per grid point of a sweep dataset, as a pandas DataFrame.
+def __getattr__(name: str):
+    """``summary_table`` lived here in vibrobed 0.2; it is analysis: :func:`vibrobed.analysis.sweeps.summary_table`."""
+    if name == "summary_table":
+        import importlib
+        import warnings
 
-    One row per grid point (indexed by the swept fields), columns ``<var>`` and ``<var>_se``
-    for each of ``variables`` (:func:`vibrobed.analysis.stats.seed_stats`: failed or missing runs left
-    out), and ``ok`` / ``failed`` / ``missing``, the number of seeds of each status. A sweep
-    dataset is a plain xarray Dataset (Jupyter shows xarray's own view); a DataFrame shows
-    itself as a table.
-    """
-    import pandas as pd
-
-    from vibrobed.analysis.stats import seed_stats
-
-    columns = {}
-    for var in variables:
-        mean, se, _ = seed_stats(ds[var])
-        columns[var], columns[f"{var}_se"] = mean, se
-    for state in ("ok", "failed", "missing"):
-        columns[state] = (ds["status"] == state).sum("seed")
-    grid = [d for d in ds["J"].dims if d != "seed"]
-    if not grid:
-        return pd.DataFrame({k: [float(v.values)] for k, v in columns.items()})
-    frame = pd.DataFrame({k: v.transpose(*grid).values.ravel() for k, v in columns.items()},
-                         index=pd.MultiIndex.from_product([ds[d].values for d in grid], names=grid))
-    return frame.astype({s: int for s in ("ok", "failed", "missing")})
+        warnings.warn("vibrobed.study.sweep.summary_table moved to vibrobed.analysis.sweeps.summary_table in vibrobed 0.3",
+                      DeprecationWarning, stacklevel=2)
+        return importlib.import_module("vibrobed.analysis.sweeps").summary_table
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
