@@ -17,6 +17,9 @@ import warnings
 # 0.2 module -> its 0.3 home
 MOVED = {
     "vibrobed.params": "vibrobed.contact.params",
+    "vibrobed.contact.linear": "vibrobed.contact.laws.linear",
+    "vibrobed.contact.hertz": "vibrobed.contact.laws.hertz",
+    "vibrobed.contact.walton_braun": "vibrobed.contact.laws.walton_braun",
     "vibrobed.collide": "vibrobed.study.collide",
     "vibrobed.simulation": "vibrobed.engines.soft.simulation",
     "vibrobed.state": "vibrobed.engines.soft.preparation",

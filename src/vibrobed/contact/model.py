@@ -1,39 +1,41 @@
 """A contact model: a normal law, a tangential law, rotation and polydispersity.
 
-Everything is set by (ε, t_c) of two grains of diameter d0, as in the paper (SPEC §11),
-plus the law's own inputs. :meth:`ContactModel.constants` gives what the kernels need
-(per unit grain mass m0); :meth:`ContactModel.summary` what a user reads: every derived
-constant and the resulting head-on (t_c, ε) of a pair, of the bottom and of a side wall
-(for Hertz at v_ref/4, v_ref and 4 v_ref, since its contact time depends on the speed).
+Everything is set by (ε, t_c) of two grains of diameter d0, as in the paper
+(docs/contact-laws.md), plus the law's own parameters (what it declares: :mod:`.law`).
+:meth:`ContactModel.constants` gives what the kernels need (per unit grain mass m0);
+:meth:`ContactModel.summary` what a user reads: every derived constant and the resulting
+head-on (t_c, ε) of a pair, of the bottom and of a side wall, and the law's own figures
+(Hertz: at v_ref/4, v_ref and 4 v_ref, since its contact time depends on the speed).
 """
 
 from __future__ import annotations
 
-import importlib
 import math
 from dataclasses import dataclass
+from types import ModuleType
 
-from vibrobed.contact.registry import LAW_NAMES, law_id
+from vibrobed.contact.law import Law
+from vibrobed.contact.registry import LAW_NAMES, law, law_id
 
 DEFAULT_TANGENTIAL_STIFFNESS_RATIO = 2.0 / 7.0
 
 
-def law_module(name: str):
-    """The module of law ``name`` (it defines ``constants``, ``contacts``, ``derived`` and the compiled law)."""
-    law_id(name)
-    return importlib.import_module(f".{name}", __package__)
+def law_module(name: str) -> ModuleType:
+    """The module of law ``name`` (its declarations, checked: ``vibrobed.contact.registry.law(name)``)."""
+    return law(name).module
 
 
 @dataclass(frozen=True)
 class ContactModel:
     """Contact law and options of a run.
 
-    law : one of ``linear`` (the paper), ``hertz``, ``walton_braun``.
+    law : a name of :data:`~vibrobed.contact.registry.LAW_NAMES` (``linear``: the paper's).
     restitution, contact_time : ε and t_c [cs] of a head-on d0 pair (Hertz: at ``reference_velocity``).
     wall_factor : the lateral walls multiply every dashpot by this (paper: 20).
     wall_tangential_factor : the lateral walls' tangential dashpot factor instead (None: wall_factor).
     tangential_ratio : D_t / D_n of the viscous tangential dashpot.
-    reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c).
+    reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c) (a law's parameters are fields
+        of the same name as in the run configuration; the law reads those it declares).
     friction : Coulomb coefficient μ; None is the paper's purely viscous tangential law.
     tangential_stiffness_ratio : K_t over the normal stiffness (Coulomb friction).
     rotation : grains rotate (I = m d²/8).
@@ -74,7 +76,13 @@ class ContactModel:
 
     @property
     def law_id(self) -> int:
+        """The law's index in :data:`~vibrobed.contact.registry.LAW_NAMES`."""
         return law_id(self.law)
+
+    @property
+    def law_spec(self) -> Law:
+        """The law's declarations (:class:`~vibrobed.contact.law.Law`)."""
+        return law(self.law)
 
     @property
     def coulomb(self) -> bool:
@@ -82,36 +90,29 @@ class ContactModel:
 
     @property
     def has_history(self) -> bool:
-        """Per-contact history to keep: the Coulomb spring, or what the law's module declares (``HISTORY``)."""
-        return self.coulomb or bool(law_module(self.law).HISTORY)
+        """Per-contact history to keep: the Coulomb spring, or the slot the law declares (``HISTORY``)."""
+        return self.coulomb or bool(self.law_spec.history)
 
     def constants(self) -> dict[str, float]:
         """The law's kernel constants (``kn``, ``kn_wall``, ``k2_ratio``, ``cn``, ``cn_wall``, ``ct``, ``ct_wall``)."""
-        return law_module(self.law).constants(
-            self.restitution, self.contact_time, tangential_ratio=self.tangential_ratio, wall_factor=self.wall_factor,
-            reference_velocity=self.reference_velocity,
-        )
+        spec = self.law_spec
+        return spec.constants(self.restitution, self.contact_time, tangential_ratio=self.tangential_ratio,
+                              wall_factor=self.wall_factor, **spec.values(self))
 
     def summary(self, dt_fraction: float = 50.0) -> dict[str, float | str | None]:
         """Derived constants and head-on (t_c, ε) of pairs, the bottom and the side walls."""
-        mod = law_module(self.law)
+        spec = self.law_spec
         c = self.constants()
         out: dict[str, float | str | None] = {"law": self.law}
-        at = mod.contacts(c, self.wall_factor, self.reference_velocity)
+        at = spec.contacts(c, self.wall_factor, self.reference_velocity)
         out["t_c"], out["eps"] = at["pair"]
         out["t_c_wall"], out["eps_wall"] = at["bottom"]
         out["t_c_side_wall"], out["eps_side_wall"] = at["side_wall"]
-        out.update(mod.derived(c, self.wall_factor, self.side_tangential_factor))
+        out.update(spec.derived(c, self.wall_factor, self.side_tangential_factor))
         out["wall_factor"] = self.wall_factor
         if self.wall_tangential_factor is not None:
             out["wall_tangential_factor"] = self.wall_tangential_factor
-        if self.law == "hertz":
-            out["v_ref"] = self.reference_velocity
-            for tag, f in (("quarter", 0.25), ("ref", 1.0), ("four", 4.0)):
-                sp = mod.contacts(c, self.wall_factor, f * self.reference_velocity)
-                for where, (t, e) in sp.items():
-                    out[f"t_c_{where}_at_{tag}_v_ref"] = t
-                    out[f"eps_{where}_at_{tag}_v_ref"] = e
+        out.update(spec.extra_summary(c, self.wall_factor, spec.values(self)))
         out["friction"] = self.friction
         if self.coulomb:
             out["tangential_stiffness_ratio"] = self.tangential_stiffness_ratio

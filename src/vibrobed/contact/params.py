@@ -87,6 +87,12 @@ class ContactParameters:
         f = self.wall_tangential_factor
         return self.wall_dissipation_factor if f is None else f
 
+    def kernel_constants(self) -> dict[str, float]:
+        """The linear law's kernel constants (as ``vibrobed.contact.laws.linear.constants`` names them, per m0):
+        K/m0 for pairs and walls, D_n and D_t of pairs and bottom."""
+        k, dn, dt = self.spring_per_mass, self.normal_dissipation, self.tangential_dissipation
+        return {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": dn, "cn_wall": dn, "ct": dt, "ct_wall": dt}
+
     # -- derived contact properties ------------------------------------------------
     def pair_contact(self) -> tuple[float, float]:
         """(t_c [cs], ε) of a central grain–grain collision."""

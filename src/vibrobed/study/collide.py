@@ -4,8 +4,8 @@ A grain hits another grain, the bottom or a side wall head-on at normal speed ``
 with a tangential relative speed ``tangential`` (no gravity, no shaking). Measured:
 
 * the contact time, from the first zero of the overlap to the end of the force (the
-  overlap's return to zero; for Walton–Braun its return to the plastic overlap
-  δ0 = δ_max (1 − ε²), where the force ends), each found by linear interpolation between
+  overlap's return to zero, or to the plastic overlap where the law says its force ends,
+  e.g. Walton–Braun's δ0 = δ_max (1 − ε²)), each found by linear interpolation between
   steps (error O(dt²));
 * the normal restitution ε = −v_n(after)/v_n(before) of the centres' relative velocity;
 * ``dvt_over_vn`` = (v_t before − v_t after)/v_n of the centres' relative tangential
@@ -16,8 +16,10 @@ with a tangential relative speed ``tangential`` (no gravity, no shaking). Measur
 * the grains' final angular velocities [rad/cs] (counter-clockwise in the x–z plane).
 
 With dt = t_c/1000 (``dt_fraction``), and dt ≤ 2.5e-4/μ for a contact of damping rate μ
-(a linear dashpot's force jumps to zero at the end of the contact, which costs the
-integrator an error of about 2 μ dt in ε), all are good to about 0.1 % (see the tests).
+when the law's force jumps to zero at the end of the contact (a linear dashpot: it costs
+the integrator an error of about 2 μ dt in ε), all are good to about 0.1 % (see the tests).
+What a law declares for this (its head-on (t_c, ε), where its force ends, whether it ends
+with a jump): :mod:`vibrobed.contact.law`.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ import math
 
 import numpy as np
 
-from vibrobed.contact.model import ContactModel, law_module
+from vibrobed.contact.model import ContactModel
 from vibrobed.container import Container
 from vibrobed.engines.soft.simulation import Simulation
 
@@ -36,8 +38,7 @@ _WHERE = {"grain": "pair", "bottom": "bottom", "side": "side_wall"}
 
 def expected(model: ContactModel, partner: str, speed: float) -> tuple[float, float]:
     """(t_c, ε) of a head-on impact at ``speed`` from the model's own formulas."""
-    mod = law_module(model.law)
-    return mod.contacts(model.constants(), model.wall_factor, speed)[_WHERE[partner]]
+    return model.law_spec.contacts(model.constants(), model.wall_factor, speed)[_WHERE[partner]]
 
 
 def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tangential: float = 0.0,
@@ -54,7 +55,8 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
         raise ValueError("this contact is overdamped: it never rebounds")
     mu = -math.log(eps_exp) / t_exp if eps_exp > 0 else 0.0
     dt = t_exp / dt_fraction
-    if model.law == "linear" and mu > 0:
+    law = model.law_spec
+    if law.abrupt_end and mu > 0:
         dt = min(dt, 2.5e-4 / mu)
     d0 = diameter
     rad = 0.5 * d0
@@ -80,7 +82,7 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
             return rad - p[0, 1], -v[0, 1], v[0, 0]
         return rad - p[0, 0], -v[0, 0], v[0, 1]
 
-    plastic = 1.0 - eps_exp**2 if model.law == "walton_braun" else 0.0  # δ0/δ_max where the force ends
+    plastic = law.plastic_overlap(eps_exp)  # δ0/δ_max where the force ends
     t_prev, d_prev = sim.time, overlap_and_rates(sim)[0]
     start = end = math.nan
     d_max = 0.0

@@ -171,14 +171,12 @@ class Simulation(TimeAverages):
 
     # -- parameters ---------------------------------------------------------------
     def _set_model(self, contact, clip_normal: bool) -> None:
+        """The contact model and its kernel constants; the paper's linear constants stand for the linear law."""
         if isinstance(contact, ContactParameters):
             self.model = ContactModel(wall_factor=contact.wall_dissipation_factor,
                                       wall_tangential_factor=contact.wall_tangential_factor,
                                       clip_normal=bool(clip_normal))
-            k = contact.spring_per_mass
-            self._constants = {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": contact.normal_dissipation,
-                               "cn_wall": contact.normal_dissipation, "ct": contact.tangential_dissipation,
-                               "ct_wall": contact.tangential_dissipation}
+            self._constants = contact.kernel_constants()
         elif isinstance(contact, ContactModel):
             self.model = contact if not clip_normal else ContactModel(**{**contact.__dict__, "clip_normal": True})
             self._constants = contact.constants()
@@ -206,18 +204,22 @@ class Simulation(TimeAverages):
         self.max_diameter = float(2.0 * rad.max())
 
     def _make_params(self) -> engine.Params:
-        c = self._constants
+        """The kernel parameters: the law's constants (by field name; a law field it does not set is 0), the
+        walls' factors, friction, geometry, gravity, drive and step."""
         still = self.container.still
-        return engine.Params(
-            kn=c["kn"], kn_wall=c["kn_wall"], k2_ratio=c["k2_ratio"], cn=c["cn"], cn_wall=c["cn_wall"], ct=c["ct"],
-            ct_wall=c["ct_wall"], side_factor=float(self.model.wall_factor),
-            side_factor_t=float(self.model.side_tangential_factor),
+        common = dict(
+            side_factor=float(self.model.wall_factor), side_factor_t=float(self.model.side_tangential_factor),
             friction=float(self.model.friction or 0.0), kt_ratio=float(self.model.tangential_stiffness_ratio),
             diam=self.diameter, width=float(self.container.width), skin=self.skin,
             cutoff=self.max_diameter + self.skin, floor=0.0 if self.clip_normal else -math.inf, grav=self.gravity,
             acc_amp=0.0 if still else float(self.container.acceleration_amplitude), omega=float(self.container.omega),
             dt=self.dt,
         )
+        law_fields = [f for f in engine.Params._fields if f not in common]
+        unknown = set(self._constants) - set(law_fields)
+        if unknown:
+            raise ValueError(f"contact law {self.model.law!r}: {sorted(unknown)} are not law fields of the kernel parameters")
+        return engine.Params(**{f: self._constants.get(f, 0.0) for f in law_fields}, **common)
 
     def set_container(self, container: Container, step: int = 0) -> None:
         """Change the vibration (same width) and restart the clock at ``step``."""

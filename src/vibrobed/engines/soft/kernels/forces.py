@@ -8,7 +8,7 @@ velocity of the surfaces), the acceleration of i is
 
     a_i = −(K δ + D_n w·n) n − D_t (w·t) t,        a_j = −a_i.
 
-The normal force is :func:`vibrobed.contact.linear.normal` (not clipped unless
+The normal force is :func:`vibrobed.contact.laws.linear.normal` (not clipped unless
 ``floor`` = 0, SPEC §3). These are the passes the kernels use for the paper's model
 (linear law, viscous tangential dashpot, equal disks, no rotation); every other
 combination goes through :mod:`.generic`.
@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from vibrobed._jit import njit
-from vibrobed.contact.linear import normal_force
+from vibrobed.contact.laws.linear import normal_force
 from vibrobed.engines.soft.kernels.layout import ERR_BOTTOM, ERR_NAN, ERR_OVERLAP, ERR_SIDE_WALL
 
 _BIG = 1.0e12  # |coordinate| beyond which a grain counts as escaped [mm]

@@ -1,9 +1,12 @@
 """Contacts of any law, with Coulomb friction, rotation and polydispersity.
 
-One pass over the listed pairs and one over the wall candidates apply a contact law of
-:mod:`vibrobed.contact` (by its registry id). The switches ``law``, ``friction``,
-``rotation`` and ``poly`` are compile-time constants of each kernel (its closure); these
-functions are inlined into it, so the compiler folds every branch on them away.
+One pass over the listed pairs and one over the wall candidates apply a contact law:
+``law`` is the law's module (:mod:`vibrobed.contact.laws`), and the passes call its
+compiled ``pair_coefficients``, ``wall_coefficients`` and ``normal`` (what they compute:
+:mod:`vibrobed.contact.law`). ``law`` and the switches ``friction``, ``rotation`` and
+``poly`` are compile-time constants of each kernel (its closure); these functions and the
+law's are inlined into it, so the compiler folds every branch on them away and no test on
+the law sits in the loop.
 
 Geometry (2D, x right, z up, angles counter-clockwise): for a pair (i, j) the unit
 normal n points from i to j and the tangent is t = (−n_z, n_x). The surfaces' relative
@@ -28,38 +31,7 @@ import math
 import numpy as np
 
 from vibrobed._jit import njit
-from vibrobed.contact import hertz, linear, walton_braun
-from vibrobed.contact.registry import LAWS
 from vibrobed.engines.soft.kernels.layout import ERR_OVERLAP
-
-LINEAR, HERTZ, WALTON_BRAUN = LAWS["linear"], LAWS["hertz"], LAWS["walton_braun"]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def law_normal(law, p, delta, vn, k, c, ct, h):
-    if law == LINEAR:
-        return linear.normal(p, delta, vn, k, c, ct, h)
-    if law == HERTZ:
-        return hertz.normal(p, delta, vn, k, c, ct, h)
-    return walton_braun.normal(p, delta, vn, k, c, ct, h)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def law_pair_coefficients(law, p, m_eff, r_ratio):
-    if law == LINEAR:
-        return linear.pair_coefficients(p, m_eff, r_ratio)
-    if law == HERTZ:
-        return hertz.pair_coefficients(p, m_eff, r_ratio)
-    return walton_braun.pair_coefficients(p, m_eff, r_ratio)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def law_wall_coefficients(law, p, m, r_ratio):
-    if law == LINEAR:
-        return linear.wall_coefficients(p, m, r_ratio)
-    if law == HERTZ:
-        return hertz.wall_coefficients(p, m, r_ratio)
-    return walton_braun.wall_coefficients(p, m, r_ratio)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -81,13 +53,13 @@ def tangential(friction, p, vt, fn, gt, ks, xi):
 def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, ax, az, aw, lists, grains, p,
                         report):
     """Add the pair forces (and torques into ``aw``) over the list; return the contact count.
-    Listed pairs not in contact have their history reset (the contact ended)."""
+    ``law`` is the law's module. Listed pairs not in contact have their history reset (the contact ended)."""
     d0 = p.diam
     rad = grains.rad
     inv_m = grains.inv_mass
     inv_i = grains.inv_inertia
     hist = lists.hist
-    k0, c0, ct0 = law_pair_coefficients(law, p, 0.5, 1.0)
+    k0, c0, ct0 = law.pair_coefficients(p, 0.5, 1.0)
     count = 0
     for q in range(lists.n_pairs[0]):
         i = np.uint64(lists.pi[q])
@@ -122,10 +94,10 @@ def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
         if poly:
             mi = 1.0 / inv_m[i]
             mj = 1.0 / inv_m[j]
-            k, c, ct = law_pair_coefficients(law, p, mi * mj / (mi + mj), (ri * rj / s) / (0.25 * d0))
+            k, c, ct = law.pair_coefficients(p, mi * mj / (mi + mj), (ri * rj / s) / (0.25 * d0))
         else:
             k, c, ct = k0, c0, ct0
-        fn, gt, ks, h1 = law_normal(law, p, s - r, vn, k, c, ct, hist[1, q] if hist_on else 0.0)
+        fn, gt, ks, h1 = law.normal(p, s - r, vn, k, c, ct, hist[1, q] if hist_on else 0.0)
         ft, xi = tangential(friction, p, vt, fn, gt, ks, hist[0, q] if hist_on else 0.0)
         if hist_on:
             hist[0, q] = xi
@@ -150,7 +122,7 @@ def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
 
 @njit(cache=True, error_model="numpy", inline="always")
 def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, ax, az, aw, lists, grains, p):
-    """Add the wall forces on the candidates (left, right, bottom); return the contact count.
+    """Add the wall forces of law module ``law`` on the candidates (left, right, bottom); return the contact count.
 
     Left wall: n = (−1, 0), t = (0, −1); right: n = (1, 0), t = (0, 1); bottom:
     n = (0, −1), t = (1, 0). The lateral walls multiply the normal dashpot by ``side_factor``, the
@@ -162,7 +134,7 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
     whist = lists.whist
     cand = lists.cand
     counts = lists.wall_counts
-    k0, c0, ct0 = law_wall_coefficients(law, p, 1.0, 1.0)
+    k0, c0, ct0 = law.wall_coefficients(p, 1.0, 1.0)
     n_left = counts[0]
     n_side = n_left + counts[1]
     n_all = n_side + counts[2]
@@ -194,13 +166,13 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
         if rotation:
             vt += om[i] * ri * vscale
         if poly:
-            k, c, ct = law_wall_coefficients(law, p, 1.0 / inv_m[i], ri / (0.5 * d0))
+            k, c, ct = law.wall_coefficients(p, 1.0 / inv_m[i], ri / (0.5 * d0))
         else:
             k, c, ct = k0, c0, ct0
         if w < 2:
             c *= p.side_factor
             ct *= p.side_factor_t
-        fn, gt, ks, h1 = law_normal(law, p, d, vn, k, c, ct, whist[1, w, i] if hist_on else 0.0)
+        fn, gt, ks, h1 = law.normal(p, d, vn, k, c, ct, whist[1, w, i] if hist_on else 0.0)
         ft, xi = tangential(friction, p, vt, fn, gt, ks, whist[0, w, i] if hist_on else 0.0)
         if hist_on:
             whist[0, w, i] = xi

@@ -21,11 +21,15 @@ rotation angle φ when grains rotate), grain i.
 * Velocity Verlet: ``g[0]`` position, ``g[1]`` velocity, ``g[2]`` acceleration, ``g[3]``
   scratch. The dashpots see the explicit velocity estimate ``v + a dt``.
 
-Kernels are specialised per contact model by :func:`make_kernels`: the law's registry
-id and the friction, rotation and polydispersity switches are compile-time constants
-(closure cells holding only ints and bools, so numba's cache keys stay stable), and the
-paper's model (linear, viscous, equal disks, no rotation) runs the vectorised passes of
-:mod:`.forces`; every other combination the passes of :mod:`.generic`.
+Kernels are specialised per contact model by :func:`make_kernels`: the law's module
+(:mod:`vibrobed.contact.laws`) and the friction, rotation and polydispersity switches are
+compile-time constants (closure cells); the kernels call the law's compiled functions
+through its module, inlined. numba keys its on-disk cache on the pickled closure cells:
+a module pickles by its name and bools by value, so the keys are the same in every
+process, whereas a compiled function in a cell pickles with a fresh id each time (every
+start would recompile and add a cache entry). The paper's model (linear, viscous, equal
+disks, no rotation) runs the vectorised passes of :mod:`.forces`; every other combination
+the passes of :mod:`.generic`.
 
 Subnormal floats: in free flight and in resting contacts the Gear corrections of the
 higher derivatives (and the velocities of a bed at rest) decay geometrically into
@@ -41,13 +45,15 @@ The kernel fills ``report`` (:data:`.layout.REPORT`) after each chunk.
 from __future__ import annotations
 
 from functools import cache
-from types import SimpleNamespace
+from types import ModuleType, SimpleNamespace
 
 from vibrobed._jit import njit
+from vibrobed.contact import registry
+from vibrobed.contact.laws import linear as paper_law
 from vibrobed.engines.soft.kernels.drive import g_eff
 from vibrobed.engines.soft.kernels.forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
 from vibrobed.engines.soft.kernels.fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
-from vibrobed.engines.soft.kernels.generic import LINEAR, carry_history, generic_pair_forces, generic_wall_forces, save_history
+from vibrobed.engines.soft.kernels.generic import carry_history, generic_pair_forces, generic_wall_forces, save_history
 from vibrobed.engines.soft.kernels.layout import ERR_CAPACITY
 from vibrobed.engines.soft.kernels.neighbours import build_pairs
 
@@ -96,14 +102,14 @@ def _rebuild(hist_on, x, z, p, lists, grains, report):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains, acc,
-                 report, npc, nw):
+def _step_forces(law, fast, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains,
+                 acc, report, npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
     alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
-    contacts, wall contacts); on an error the previous counts. ``hist_on``: the model keeps
-    per-contact history (Coulomb friction, or a law whose module says ``HISTORY``)."""
-    fast = law == LINEAR and not friction and not rotation and not poly
+    contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
+    ``fast``: the paper's model, on the passes of :mod:`.forces`; ``hist_on``: the model keeps
+    per-contact history (Coulomb friction, or a law that declares a ``HISTORY`` slot)."""
     if alarm:
         classify_escape(x, z, p.width, report)
     if report[0].status != 0:
@@ -323,7 +329,7 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_gear_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
@@ -348,7 +354,7 @@ def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool, history
             alarm = _PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+            npc, nw = _step_forces(law, fast, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -381,7 +387,7 @@ def _make_gear_run(law: int, friction: bool, rotation: bool, poly: bool, history
     return run
 
 
-def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_verlet_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
@@ -400,7 +406,7 @@ def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool, histo
             alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+            npc, nw = _step_forces(law, fast, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -433,7 +439,7 @@ def _make_verlet_run(law: int, friction: bool, rotation: bool, poly: bool, histo
     return run
 
 
-def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_accelerations(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def accelerations_at(g, vel, t, p, lists, grains, acc, report):
         """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
@@ -443,7 +449,7 @@ def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool, hi
         acc[1, :] = g_eff(p, t)
         om = vel[vel.shape[0] - 1]
         # as after an alarm: classify an escaped or NaN grain, else build the list
-        npc, nw = _step_forces(law, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+        npc, nw = _step_forces(law, fast, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
                                p, lists, grains, acc, report, 0, 0)
         ftz_exit(old)
         _report(report, 0, npc, nw, 0, lists)
@@ -451,12 +457,20 @@ def _make_accelerations(law: int, friction: bool, rotation: bool, poly: bool, hi
     return accelerations_at
 
 
-@cache
-def make_kernels(law: int, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
+def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
     """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
     ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
-    ``accelerations_at``. Compiled on first use, then cached on disk."""
-    key = (int(law), bool(friction), bool(rotation), bool(poly), bool(history))
+    ``accelerations_at``. ``law``: the law's module, its name or its index in
+    :data:`~vibrobed.contact.registry.LAW_NAMES`. Compiled on first use, then cached on disk."""
+    if not isinstance(law, ModuleType):
+        law = registry.law(registry.LAW_NAMES[law] if isinstance(law, int) else law).module
+    return _kernels(law, bool(friction), bool(rotation), bool(poly), bool(history))
+
+
+@cache
+def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
+    fast = law is paper_law and not friction and not rotation and not poly
+    key = (law, fast, friction, rotation, poly, history)
     return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
                            accelerations_at=_make_accelerations(*key))
 

@@ -12,7 +12,8 @@ No normal dashpot, so the lateral-wall factor (which multiplies dashpots) leaves
 walls' normal law unchanged; walls use the same K1 and K2 with the grain's mass, so
 their contact lasts sqrt(2) t_c. The viscous tangential dashpot is D_t m with
 D_t = (D_t/D_n) · (−ln ε / t_c), the paper's D_t at the same (ε, t_c).
-Per-contact history: δ_max.
+Per-contact history: δ_max [mm]. What a law module declares: :mod:`vibrobed.contact.law`;
+see docs/contact-laws.md.
 """
 
 from __future__ import annotations
@@ -21,18 +22,21 @@ import math
 
 from vibrobed._jit import njit
 
-NAME = "walton_braun"
-HISTORY = True
+DESCRIPTION = "Walton–Braun hysteretic (plastic loading, elastic unloading)"
+PARAMETERS = ()
+HISTORY = ("largest_overlap",)
 
 
-def constants(restitution, contact_time, *, tangential_ratio, wall_factor, reference_velocity=None):
+def constants(restitution: float, contact_time: float, *, tangential_ratio: float, wall_factor: float) -> dict[str, float]:
+    """Kernel constants from (ε, t_c [cs]) of a d0 pair: K1/m0 [cs⁻²], K2/K1 = 1/ε², D_t [cs⁻¹]; no normal dashpot."""
     k1 = 0.5 * (math.pi * (1.0 + restitution) / (2.0 * contact_time)) ** 2
     dt_rate = tangential_ratio * (-math.log(restitution) / contact_time)
     return {"kn": k1, "kn_wall": k1, "k2_ratio": 1.0 / restitution**2, "cn": 0.0, "cn_wall": 0.0,
             "ct": dt_rate, "ct_wall": dt_rate}
 
 
-def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict[str, float]:
+    """K1 and K2 (per m0), the tangential dashpot D_t of pairs and bottom and of the side walls."""
     return {"K1_over_m0": c["kn"], "K2_over_m0": c["kn"] * c["k2_ratio"], "D_t": c["ct"],
             "D_t_side_wall": side_t_factor * c["ct"]}
 
@@ -41,18 +45,26 @@ def _contact(k1, k2, m):
     return 0.5 * math.pi * (math.sqrt(m / k1) + math.sqrt(m / k2)), math.sqrt(k1 / k2)
 
 
-def contacts(c: dict, side_factor: float, speed: float) -> dict:
+def contacts(c: dict, side_factor: float, speed: float) -> dict[str, tuple[float, float]]:
+    """(t_c, ε) of head-on contacts (independent of the speed; no dashpot, so the side walls are the bottom)."""
     k1, k2 = c["kn"], c["kn"] * c["k2_ratio"]
     return {"pair": _contact(k1, k2, 0.5), "bottom": _contact(k1, k2, 1.0), "side_wall": _contact(k1, k2, 1.0)}
 
 
+def plastic_overlap(restitution: float) -> float:
+    """δ0/δ_max = 1 − K1/K2 = 1 − ε² of a head-on contact: where its force ends."""
+    return 1.0 - restitution**2
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def pair_coefficients(p, m_eff, r_ratio):
+    """(K1, no normal dashpot, γ_t = D_t · 2 m_eff) of a pair of reduced mass ``m_eff`` [m0]."""
     return p.kn, 0.0, p.ct * 2.0 * m_eff
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def wall_coefficients(p, m, r_ratio):
+    """(K1, no normal dashpot, γ_t = D_t m) of a grain of mass ``m`` [m0] on a wall."""
     return p.kn_wall, 0.0, p.ct_wall * m
 
 

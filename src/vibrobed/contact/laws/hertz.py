@@ -18,7 +18,9 @@ from ε by Brent's method, K_H of the d0 pair from t_c at the reference impact s
 K = m (T / (t_c v_ref^{1/5}))^{5/2}, m = m0/2.
 The viscous tangential dashpot is the normal one at that overlap times D_t/D_n; with
 Coulomb friction the tangential spring is K_t = ratio · K_H δ^{1/2} (it grows with the
-contact radius, as in Hertz–Mindlin). Per-contact history: none.
+contact radius, as in Hertz–Mindlin). Per-contact history: none. Its parameter: the impact
+speed v_ref [mm/cs] at which a pair has (ε, t_c). What a law module declares:
+:mod:`vibrobed.contact.law`; see docs/contact-laws.md.
 """
 
 from __future__ import annotations
@@ -27,10 +29,13 @@ import math
 from functools import lru_cache
 
 from vibrobed._jit import njit
+from vibrobed.contact.law import Parameter
 
-NAME = "hertz"
-HISTORY = False
+DESCRIPTION = "Hertz with Tsuji damping"
+PARAMETERS = (Parameter("reference_velocity", "--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),)
+HISTORY = ()
 RTOL = 1e-12
+SPEEDS = (("quarter", 0.25), ("ref", 1.0), ("four", 4.0))  # the summary's impact speeds, × v_ref
 
 
 @lru_cache(maxsize=256)
@@ -67,7 +72,9 @@ def damping_for(restitution: float) -> float:
     return float(brentq(lambda c: scaled_impact(c)[1] - restitution, 0.0, hi, xtol=1e-14, rtol=1e-13))
 
 
-def constants(restitution, contact_time, *, tangential_ratio, wall_factor, reference_velocity):
+def constants(restitution: float, contact_time: float, *, tangential_ratio: float, wall_factor: float,
+              reference_velocity: float) -> dict[str, float]:
+    """Kernel constants from (ε, t_c [cs]) of a d0 pair at v_ref [mm/cs]: k_H of the pair (per m0), Tsuji's c."""
     if not (reference_velocity is not None and math.isfinite(reference_velocity) and reference_velocity > 0):
         raise ValueError("reference_velocity: the Hertz law needs a finite impact speed v_ref > 0 [mm/cs]")
     c = damping_for(restitution)
@@ -77,7 +84,8 @@ def constants(restitution, contact_time, *, tangential_ratio, wall_factor, refer
             "ct": tangential_ratio, "ct_wall": tangential_ratio}
 
 
-def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict[str, float]:
+    """K_H of a d0 pair and of a d0 grain on a wall (per m0), Tsuji's c on the bottom and on the side walls."""
     return {"K_H_over_m0": c["kn"], "K_H_wall_over_m0": c["kn_wall"], "tsuji_c": c["cn"],
             "tsuji_c_side_wall": side_factor * c["cn"]}
 
@@ -87,10 +95,21 @@ def _contact(k, m, cc, v):
     return T * (m / k) ** 0.4 * v**-0.2, eps
 
 
-def contacts(c: dict, side_factor: float, speed: float) -> dict:
+def contacts(c: dict, side_factor: float, speed: float) -> dict[str, tuple[float, float]]:
     """(t_c, ε) of head-on contacts at normal impact speed ``speed`` [mm/cs]."""
     return {"pair": _contact(c["kn"], 0.5, c["cn"], speed), "bottom": _contact(c["kn_wall"], 1.0, c["cn"], speed),
             "side_wall": _contact(c["kn_wall"], 1.0, side_factor * c["cn"], speed)}
+
+
+def extra_summary(c: dict, side_factor: float, parameters: dict) -> dict[str, float]:
+    """v_ref, and (t_c, ε) of every partner at v_ref/4, v_ref and 4 v_ref (t_c ∝ v^{-1/5}; ε does not change)."""
+    v_ref = parameters["reference_velocity"]
+    out = {"v_ref": v_ref}
+    for tag, f in SPEEDS:
+        for where, (t, e) in contacts(c, side_factor, f * v_ref).items():
+            out[f"t_c_{where}_at_{tag}_v_ref"] = t
+            out[f"eps_{where}_at_{tag}_v_ref"] = e
+    return out
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -11,7 +11,9 @@ The viscous tangential dashpot is γ_t = D_t m. From (ε, t_c) for a pair of dia
 d0 (reduced mass m0/2), Eqs. 5–6 invert exactly: μ = −ln ε / t_c,
 ω0² = (π/t_c)² + μ², K/m0 = ω0²/2, D_n = μ. Walls use the same K; the bottom has
 μ = D_n/2 (reduced mass m0), the lateral walls μ = D̃_n/2 = wall_factor·D_n/2.
-Per-contact history: none.
+Per-contact history: none. The normal force jumps to zero as a contact ends (the dashpot still
+pulls at the separation speed). What a law module declares: :mod:`vibrobed.contact.law`;
+see docs/model.md, "The contact law (Eqs. 1–3)".
 """
 
 from __future__ import annotations
@@ -21,25 +23,27 @@ import math
 from vibrobed._jit import njit
 from vibrobed.contact.params import oscillator_contact
 
-NAME = "linear"
-HISTORY = False
+DESCRIPTION = "linear spring–dashpot (the paper, Eqs. 1–2)"
+PARAMETERS = ()
+HISTORY = ()
+ABRUPT_END = True
 
 
-def constants(restitution, contact_time, *, tangential_ratio, wall_factor, reference_velocity=None):
-    """Kernel constants (per unit grain mass m0) from (ε, t_c) of a d0 pair."""
+def constants(restitution: float, contact_time: float, *, tangential_ratio: float, wall_factor: float) -> dict[str, float]:
+    """Kernel constants (per unit grain mass m0) from (ε, t_c [cs]) of a d0 pair: K/m0 [cs⁻²], D_n, D_t [cs⁻¹]."""
     mu = -math.log(restitution) / contact_time  # Eqs. 5–6 inverted (ContactParameters.from_restitution)
     k = 0.5 * ((math.pi / contact_time) ** 2 + mu * mu)
     return {"kn": k, "kn_wall": k, "k2_ratio": 1.0, "cn": mu, "cn_wall": mu, "ct": tangential_ratio * mu,
             "ct_wall": tangential_ratio * mu}
 
 
-def derived(c: dict, side_factor: float, side_t_factor: float) -> dict:
+def derived(c: dict, side_factor: float, side_t_factor: float) -> dict[str, float]:
     """Constants a user reads (``vibrobed params``, results), with the paper's names."""
     return {"K_over_m0": c["kn"], "D_n": c["cn"], "D_t": c["ct"],
             "D_n_side_wall": side_factor * c["cn"], "D_t_side_wall": side_t_factor * c["ct"]}
 
 
-def contacts(c: dict, side_factor: float, speed: float) -> dict:
+def contacts(c: dict, side_factor: float, speed: float) -> dict[str, tuple[float, float]]:
     """(t_c, ε) of a head-on pair, bottom and side-wall contact (independent of the speed)."""
     tp, ep = oscillator_contact(2.0 * c["kn"], c["cn"])
     tb, eb = oscillator_contact(c["kn_wall"], 0.5 * c["cn_wall"])
