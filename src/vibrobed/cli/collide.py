@@ -6,10 +6,12 @@ import argparse
 import json
 
 from vibrobed.cli.errors import UsageError
+from vibrobed.contact.registry import law_help, parameter_flags
 
+# config field -> (flag, help): the law and its laws' parameters (from the registry), the tangential law, the grains
 LAW_FLAGS = {
-    "contact_law": ("--law", "contact law: linear (the paper), hertz, walton_braun"),
-    "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
+    "contact_law": ("--law", law_help()),
+    **parameter_flags(),
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w)"),
 }

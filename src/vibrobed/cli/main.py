@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from vibrobed.cli.errors import EXIT_BLOWUP, EXIT_USAGE, UsageError
+from vibrobed.contact.registry import law_help, parameter_flags
 
 __all__ = ["EXIT_BLOWUP", "EXIT_USAGE", "UsageError", "main"]
 
@@ -34,8 +35,8 @@ RUN_FLAGS = {
     "dt_fraction": ("--dt-fraction", "dt = t_c / this"),
     "trajectory_every": ("--trajectory-every", "store a frame every this many series samples"),
     "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (default 0: about once a minute)"),
-    "contact_law": ("--law", "contact law: linear (the paper), hertz, walton_braun"),
-    "reference_velocity": ("--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),
+    "contact_law": ("--law", law_help()),
+    **parameter_flags(),  # each law's own settings, as the law declares them
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
     "engine": ("--engine", "soft (time-stepped soft spheres, the paper) or event (hard disks, TC model of duration t_c)"),
