@@ -1,4 +1,4 @@
-"""Every contact law through the engine, against its known two-body results (SPEC §11).
+"""Every contact law through the engine, against its known two-body results (docs/contact-laws.md).
 
 Measured with :func:`vibrobed.study.collide.collide` (dt = t_c/1000, start and end of the
 contact interpolated). Tolerances, and why:
@@ -27,9 +27,10 @@ import pytest
 
 from vibrobed import Container, Simulation
 from vibrobed.contact.model import ContactModel
+from vibrobed.contact.registry import LAW_NAMES
 from vibrobed.study.collide import collide
 
-LAWS = ["linear", "hertz", "walton_braun"]
+LAWS = list(LAW_NAMES)
 
 
 @pytest.mark.parametrize("law", LAWS)
@@ -46,7 +47,7 @@ def test_contact_time_and_restitution(law, partner):
 
 def test_linear_walls_are_the_papers():
     s = ContactModel(contact_time=0.01).summary()
-    # SPEC §12 quotes these for ε = 0.9 and wall factor 20
+    # docs/event-engine.md quotes these for ε = 0.9 and wall factor 20
     assert s["t_c_wall"] / s["t_c"] == pytest.approx(1.41382, rel=1e-5)
     assert s["eps_wall"] == pytest.approx(0.92823, rel=1e-5)
     assert s["t_c_side_wall"] / s["t_c"] == pytest.approx(1.60522, rel=1e-5)

@@ -26,7 +26,7 @@ def _shaken_bed(integrator="gear5", seed=1):
 
 
 def _numpy_wall_accel(pos, vel, sim):
-    """Wall forces per unit mass on every grain, straight from the law (SPEC §3)."""
+    """Wall forces per unit mass on every grain, straight from the law (docs/model.md, "The contact law (Eqs. 1–3)")."""
     k, dn, dt_, fw = P.spring_per_mass, P.normal_dissipation, P.tangential_dissipation, P.wall_dissipation_factor
     r = sim.diameter / 2
     x, z = pos[:, 0], pos[:, 1]
