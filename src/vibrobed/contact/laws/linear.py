@@ -77,4 +77,3 @@ def normal_force(k, cn, delta, vn, floor):
 def normal(p, delta, vn, k, cn, ct, hist):
     """The law for the generic passes: (F_n, γ_t, tangential spring base K, history unchanged)."""
     return normal_force(k, cn, delta, vn, p.floor), ct, k, hist
-
