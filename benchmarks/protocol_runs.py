@@ -56,3 +56,14 @@ def prepared_dir(path: str | None):
         Path(path).mkdir(parents=True, exist_ok=True)
         return contextlib.nullcontext(path)
     return tempfile.TemporaryDirectory()
+
+
+def run_mode(modes: dict, a) -> None:
+    """Run the mode ``a.what`` of ``modes`` (name -> (function, periods, transient, t_c list, α list)), its
+    defaults filling the options ``a`` leaves unset."""
+    fn, periods, transient, tcs, alphas = modes[a.what]
+    a.periods = a.periods or periods
+    a.transient = transient if a.transient is None else a.transient
+    a.tcs = a.tcs or tcs
+    a.alphas = a.alphas or alphas
+    fn(a)

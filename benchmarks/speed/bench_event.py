@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from benchmarks.protocol_runs import prepared_dir, run_summary
+from benchmarks.protocol_runs import prepared_dir, run_mode, run_summary
 from vibrobed.config import RunConfig
 from vibrobed.engines.event.simulation import hard_rest_state
 from vibrobed.runner.protocol import Runner
@@ -110,13 +110,7 @@ def main(argv=None) -> None:
     p.add_argument("--tcs", default=None, help="scale: contact times [cs] (default 0.001)")
     p.add_argument("--alphas", default=None, help="scale: accelerations (default 2)")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
-    a = p.parse_args(argv)
-    fn, periods, transient, tcs, alphas = MODES[a.what]
-    a.periods = a.periods or periods
-    a.transient = transient if a.transient is None else a.transient
-    a.tcs = a.tcs or tcs
-    a.alphas = a.alphas or alphas
-    fn(a)
+    run_mode(MODES, p.parse_args(argv))
 
 
 if __name__ == "__main__":

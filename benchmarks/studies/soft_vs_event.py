@@ -43,7 +43,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from benchmarks.protocol_runs import OBS, prepared_dir, run_summary
+from benchmarks.protocol_runs import OBS, prepared_dir, run_mode, run_summary
 from vibrobed.config import RunConfig
 from vibrobed.runner.protocol import run
 
@@ -266,13 +266,7 @@ def main(argv=None) -> None:
     p.add_argument("--tc-factor", type=float, default=None, help="agree: the event runs' TC duration in units of t_c")
     p.add_argument("--figure", default=None, help="phase: write the figure to this PNG")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
-    a = p.parse_args(argv)
-    fn, periods, transient, tcs, alphas = MODES[a.what]
-    a.periods = a.periods or periods
-    a.transient = transient if a.transient is None else a.transient
-    a.tcs = a.tcs or tcs
-    a.alphas = a.alphas or alphas
-    fn(a)
+    run_mode(MODES, p.parse_args(argv))
 
 
 if __name__ == "__main__":
