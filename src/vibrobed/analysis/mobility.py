@@ -3,7 +3,7 @@ by region of the bed (claim 4 of docs/report.md, "The paper's claims"; Fig. 2).
 
 A run with ``displacement_periods`` > 0 stores each grain's position at the start of the map
 window (``map_start`` [mm], phase 0) and its displacement over the window (``map_displacement``
-[mm], unwrapped). A grain *moved* when |displacement| > ``threshold`` × d0.
+[mm], unwrapped). A grain *moved* when ``|displacement|`` > ``threshold`` × d0.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """What a contact law declares. Every module of :mod:`vibrobed.contact.laws` is one law.
 
 A law is one file, ``src/vibrobed/contact/laws/<name>.py``; its file name is the law's name
-(``--law <name>``, ``contact_law = "<name>"``) and :mod:`.registry` finds it there. The
+(``--law <name>``, ``contact_law = "<name>"``) and :mod:`vibrobed.contact.registry` finds it there. The
 module holds, each with its formula and units in the docstring:
 
 ``DESCRIPTION``

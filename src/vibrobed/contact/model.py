@@ -34,8 +34,8 @@ class ContactModel:
     wall_factor : the lateral walls multiply every dashpot by this (paper: 20).
     wall_tangential_factor : the lateral walls' tangential dashpot factor instead (None: wall_factor).
     tangential_ratio : D_t / D_n of the viscous tangential dashpot.
-    reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c) (a law's parameters are fields
-        of the same name as in the run configuration; the law reads those it declares).
+    reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c); a law's parameters are fields
+    of the same name as in the run configuration, and the law reads those it declares.
     friction : Coulomb coefficient μ; None is the paper's purely viscous tangential law.
     tangential_stiffness_ratio : K_t over the normal stiffness (Coulomb friction).
     rotation : grains rotate (I = m d²/8).
