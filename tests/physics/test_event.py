@@ -304,7 +304,7 @@ def test_separation_with_cells_is_the_double_loop(case):
 def test_the_parameter_record_holds_the_set_up_by_name():
     """The kernels read one named record: its fields are the set-up's numbers, recomputed here from their
     definitions (docs/event-engine.md): M = g + A0 ω², cells of L/nx, the horizon one period, a sample every
-    T/samples_per_period, the rules' restitutions, and the event cap of the last chunk (cap per period × periods)."""
+    T/samples_per_period, the rules' restitutions. The report of a chunk reads back as Python numbers."""
     c = Container.from_alpha(26.0, 1.1, 2.0, 1.0)
     rules = collision_rules(PAPER)
     sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=rules, container=c, dt=c.period / 20, gravity=1.0,
@@ -319,8 +319,9 @@ def test_the_parameter_record_holds_the_set_up_by_name():
         rules.pair_normal, rules.pair_tangential, rules.bottom_normal, rules.bottom_tangential, rules.side_normal,
         rules.side_tangential)
     assert P["resting"] == 1 and P["root_tol"] == 1e-13 and P["overlap_tol"] == 2e-9
-    sim.advance(40)  # two periods
-    assert P["max_events"] == 2000
+    sim.advance(40)  # two periods: both grains fall onto the bottom, 4 mm apart (they never meet)
+    rep = ev.read_report(sim._report)
+    assert rep.status == 0 and rep.events == sim.totals[0] and rep.pair == 0 and type(rep.wall) is int
 
 
 def test_error_codes_are_disjoint_from_the_soft_engines_and_an_error_names_its_event():

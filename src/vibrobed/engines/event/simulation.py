@@ -29,7 +29,7 @@ import numpy as np
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
 from vibrobed.engines.event import kernels as ev
-from vibrobed.engines.event.kernels.layout import (  # noqa: F401  (the tolerances, importable from here as before)
+from vibrobed.engines.event.kernels.layout import (
     CELL_MARGIN,
     OVERLAP_TOLERANCE,
     ROOT_MIN_STEP,
@@ -163,7 +163,8 @@ class EventSimulation(TimeAverages):
         self.sample_k = np.zeros(1, np.int64)
         self.totals = np.zeros(6, np.int64)  # TOTAL_*: events popped, pair, wall, elastic collisions, rests, lift-offs
         self._report = ev.new_report()
-        self.P = ev.new_params()  # the kernels' parameter record (PARAMS), filled by _params
+        self._params_array = ev.new_params()  # what the hot loop takes
+        self.P = self._params_array[0]  # the kernels' parameter record (PARAMS; a view), filled by _params
         self._params()
         self._load(pos, vel)
         self.last = ChunkStats(0, 0, 0)
@@ -204,7 +205,6 @@ class EventSimulation(TimeAverages):
         P["resting"] = 1 if self.resting else 0
         P["nx"] = self.nx
         P["nz"] = self.nz
-        P["max_events"] = 0  # set per chunk (advance)
         self._events_unit = period
 
     def _load(self, pos, vel) -> None:
@@ -249,29 +249,27 @@ class EventSimulation(TimeAverages):
         if n_steps <= 0:
             return self.last
         t0, t1 = self.time, (self.step + int(n_steps)) * self.dt
-        self.P["max_events"] = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
-        report = self._report
-        report[0] = 0
-        ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, self.sample_k, self.P, self.obs,
-                      report)
-        rep = report[0]
-        self.totals += (rep["events"], rep["pair"], rep["wall"], rep["elastic"], rep["rest"], rep["wake"])
-        if rep["status"] != Error.NONE:
+        cap = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
+        ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, cap, self.sample_k,
+                      self._params_array, self.obs, self._report)
+        rep = ev.read_report(self._report)
+        self.totals += (rep.events, rep.pair, rep.wall, rep.elastic, rep.rest, rep.wake)
+        if rep.status:
             self._raise(rep)
         self.step += int(n_steps)
-        self.last = ChunkStats(int(rep["pair"]), int(rep["wall"]), 0)
+        self.last = ChunkStats(rep.pair, rep.wall, 0)
         return self.last
 
-    def _raise(self, rep) -> None:
-        """The chunk from ``self.step`` stopped where ``rep`` (a REPORT record) says: raise its EventError."""
-        code = Error(int(rep["status"]))
-        i, j = int(rep["grain"]), int(rep["other"])
-        t = float(rep["time"])
+    def _raise(self, rep: ev.Report) -> None:
+        """The chunk from ``self.step`` stopped where ``rep`` says: raise its EventError."""
+        code = Error(rep.status)
+        i, j = rep.grain, rep.other
+        t = rep.time
         x, z, _, _ = ev.flight(self.st, i, t, self.P) if 0 <= i < self.n else (math.nan,) * 4
         who = f"grain {i}" + (f" (with grain {j})" if j >= 0 else "")
         event = int(self.totals[TOTAL_EVENTS])
         raise EventError(code, event, self.step, t, i, j,
-                         f"event {event} of the run ({int(rep['events'])} of the chunk from step {self.step}) at "
+                         f"event {event} of the run ({rep.events} of the chunk from step {self.step}) at "
                          f"t = {t:.9g} cs: {who} {ev.ERROR_TEXT.get(code, code)}; its centre is at x = {x:.6g}, "
                          f"z = {z:.6g} mm")
 

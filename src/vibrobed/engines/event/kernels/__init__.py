@@ -22,14 +22,14 @@ from vibrobed import _jit  # noqa: F401  (sets the kernel cache before any kerne
 from vibrobed.engines.event.kernels.cells import cell_insert, cell_remove, place_in_cells
 from vibrobed.engines.event.kernels.flight import accel, first_lift_off, flight, flight_z, lift_off, move_to, sample
 from vibrobed.engines.event.kernels.layout import *  # noqa: F403  (the records, codes, columns and 0.2 names)
-from vibrobed.engines.event.kernels.layout import ERROR_TEXT, N_ST, PARAMS, REPORT, Error, new_params, new_report
+from vibrobed.engines.event.kernels.layout import ERROR_TEXT, N_ST, PARAMS, REPORT, Error, Report, new_params, new_report, read_report
 from vibrobed.engines.event.kernels.loop import run_events
 from vibrobed.engines.event.kernels.predict import build_queue, pair_time, predict, predict_rest
 from vibrobed.engines.event.kernels.queue import heap_fix
 from vibrobed.engines.event.kernels.resting import set_rest, supported, wake_from
 from vibrobed.engines.event.kernels.roots import first_root, pair_root, resting_gap
 
-__all__ = ["ERROR_TEXT", "N_ST", "PARAMS", "REPORT", "Error", "accel", "build_queue", "cell_insert", "cell_remove",
+__all__ = ["ERROR_TEXT", "N_ST", "PARAMS", "REPORT", "Error", "Report", "accel", "build_queue", "cell_insert", "cell_remove",
            "first_lift_off", "first_root", "flight", "flight_z", "heap_fix", "lift_off", "move_to", "new_params",
-           "new_report", "pair_root", "pair_time", "place_in_cells", "predict", "predict_rest", "resting_gap",
+           "new_report", "pair_root", "read_report", "pair_time", "place_in_cells", "predict", "predict_rest", "resting_gap",
            "run_events", "sample", "set_rest", "supported", "wake_from"]

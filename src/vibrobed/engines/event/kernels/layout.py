@@ -3,13 +3,17 @@
 The kernels read their parameters by name, never by slot (numba reads the fields of a numpy
 structured record as attributes):
 
-* ``PARAMS`` — every constant of a run: geometry, vibration, collision rules, cells, tolerances,
-  the event cap (one record, float and int fields; :func:`new_params`).
+* ``PARAMS`` — every constant of a run: geometry, vibration, collision rules, cells, tolerances
+  (one record, float and int fields; :func:`new_params`).
 * ``REPORT`` — what :func:`~vibrobed.engines.event.kernels.loop.run_events` says about a chunk: its
   status (an :class:`Error`), the events popped, the collisions by kind, and where it stopped.
+* :class:`Report` — the same, read back as Python numbers (:func:`read_report`).
 * :class:`Error` — why the engine stopped; its values do not clash with the soft engine's
   (:class:`vibrobed.engines.soft.kernels.layout.Error`, 0–5): 0 is "no error" in both, the event
   engine's failures are 101–105.
+
+The hot loop takes both as one-element arrays (``params[0]``, ``report[0]``) and hands the record ``p`` to the
+kernels it calls, which read ``p.omega``, ``p.nx``, …
 
 The per-grain state stays a float array ``st`` of shape (N, ``N_ST``), one row per grain, at the
 columns ``ST_*`` below: the grain's reference record (x, z, vx, vz, t0, sin ω t0, cos ω t0) and its
@@ -18,6 +22,7 @@ resting flag. Units: mm, cs, mm/cs; container frame.
 
 from __future__ import annotations
 
+from collections import namedtuple
 from enum import IntEnum
 
 import numpy as np
@@ -27,9 +32,9 @@ __all__ = [
     "EV_BOTTOM", "EV_CELL_X", "EV_CELL_Z", "EV_LEFT", "EV_NONE", "EV_PAIR", "EV_RECHECK", "EV_RIGHT", "Error",
     "MAX_ROOT_ITER", "N_ST", "OVERLAP_TOLERANCE", "PARAMS", "REPORT", "ROOT_MIN_STEP", "ROOT_TOLERANCE", "ROUNDOFF",
     "ROUNDOFF_ULPS", "SEPARATE", "ST_COS", "ST_REST", "ST_SIN", "ST_T0", "ST_VX", "ST_VZ", "ST_X", "ST_Z", "TOUCH",
-    "new_params", "new_report",
+    "Report", "new_params", "new_report", "read_report",
     # the names of vibrobed 0.2
-    "E_BELOW", "E_NONE", "E_OVERLAP", "E_ROOT", "E_STORM", "E_TIME", "IP_MAX_EVENTS", "IP_NX", "IP_NZ", "P_A",
+    "E_BELOW", "E_NONE", "E_OVERLAP", "E_ROOT", "E_STORM", "E_TIME", "IP_NX", "IP_NZ", "P_A",
     "P_CELL_MARGIN", "P_CH", "P_CW", "P_D", "P_EPS", "P_EPS_B", "P_EPS_W", "P_FTOL", "P_G", "P_HMIN", "P_HORIZON",
     "P_L", "P_M", "P_OMEGA", "P_OVERLAP_TOL", "P_R", "P_REST", "P_SAMPLE_DT", "P_TAN", "P_TAN_B", "P_TAN_W", "P_TC",
     "R_ELASTIC", "R_EVENTS", "R_FIXED", "R_GRAIN", "R_OTHER", "R_PAIR", "R_REST", "R_STATUS", "R_WAKE", "R_WALL",
@@ -100,7 +105,6 @@ PARAMS = np.dtype([
     ("resting", np.int64),  # 1: resting contacts on; 0: the TC model alone
     ("nx", np.int64),  # cells across
     ("nz", np.int64),  # cell rows
-    ("max_events", np.int64),  # the event cap of one chunk (set per chunk)
 ], align=True)
 
 REPORT = np.dtype([
@@ -118,14 +122,23 @@ REPORT = np.dtype([
 ], align=True)
 
 
-def new_params() -> np.void:
-    """A zeroed parameter record (a view of its own one-element array: writing a field writes the record)."""
-    return np.zeros(1, PARAMS)[0]
+Report = namedtuple("Report", REPORT.names)
+
+
+def new_params() -> np.ndarray:
+    """A zeroed one-element array of ``PARAMS`` (its element ``[0]`` is the record; writing a field of it writes
+    the array)."""
+    return np.zeros(1, PARAMS)
 
 
 def new_report() -> np.ndarray:
-    """A zeroed report (a one-element array of ``REPORT``, which the kernel fills)."""
+    """A zeroed one-element array of ``REPORT``, which the hot loop fills."""
     return np.zeros(1, REPORT)
+
+
+def read_report(report: np.ndarray) -> Report:
+    """The report's fields as Python ints (``time``: a float), in one read."""
+    return Report._make(report[0].item())
 
 
 # -- kernel constants (numerical guards, not physics) -----------------------------------------
@@ -152,7 +165,7 @@ P_R, P_D, P_L, P_G, P_A, P_OMEGA, P_TC = "radius", "diam", "width", "grav", "amp
 P_EPS, P_TAN, P_EPS_B, P_TAN_B, P_EPS_W, P_TAN_W = "eps_pair", "tan_pair", "eps_bottom", "tan_bottom", "eps_side", "tan_side"
 P_CW, P_CH, P_M, P_OVERLAP_TOL, P_SAMPLE_DT, P_HORIZON = "cell_w", "cell_h", "acc_bound", "overlap_tol", "sample_dt", "horizon"
 P_FTOL, P_HMIN, P_CELL_MARGIN, P_REST = "root_tol", "root_min_step", "cell_margin", "resting"
-IP_NX, IP_NZ, IP_MAX_EVENTS = "nx", "nz", "max_events"
+IP_NX, IP_NZ = "nx", "nz"
 R_STATUS, R_EVENTS, R_GRAIN, R_OTHER, R_PAIR, R_WALL = "status", "events", "grain", "other", "pair", "wall"
 R_ELASTIC, R_REST, R_WAKE, R_FIXED = "elastic", "rest", "wake", "fixed"
 E_NONE, E_OVERLAP, E_TIME, E_STORM, E_ROOT, E_BELOW = Error

@@ -6,9 +6,11 @@ when the partner has collided since. The queue and the cell lists (:mod:`.cells`
 the start of every call, so a run continued from a saved state repeats the same arithmetic (bit-identical
 resume; docs/event-engine.md, "Event queue and cells").
 
-The call reads its parameters from a ``PARAMS`` record ``p`` and writes a one-element ``REPORT`` array
+The call reads its parameters from a one-element ``PARAMS`` array and fills a one-element ``REPORT`` array
 (:mod:`.layout`): the status (an ``Error`` value), the events popped (bookkeeping included; the storm cap
-``p.max_events`` applies to it), the collisions by kind and, on an error, the grain, its partner and the time.
+``max_events`` applies to it), the collisions by kind and, on an error, the grain, its partner and the time.
+(One-element arrays, not the records themselves: numba types an array of records as fast as a float array, a
+bare record some 15 µs a call, and the protocol calls this 20 times a period.)
 """
 
 from __future__ import annotations
@@ -56,9 +58,11 @@ def _fail(report, code, events, i, j, t):
 
 
 @njit(cache=True)
-def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, p, obs, report):
+def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, params, obs, report):
     """Process every event up to t_end, sample the averages at k·p.sample_dt on the way, and fly
-    every grain to t_end. ``sample_k[0]``: index of the next sample time (updated).
+    every grain to t_end. ``sample_k[0]``: index of the next sample time (updated); ``params[0]``: the
+    run's ``PARAMS`` record p; ``report[0]``: the chunk's ``REPORT`` (zeroed here first); more than
+    ``max_events`` events popped stop the chunk (an event storm).
 
     The queue and the cell lists are built here from the state (every grain's record at t_now
     and its cell cx, cz), so the call depends on the state alone.
@@ -74,7 +78,19 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, p, obs, report)
     time, where a(t) turns positive (the whole resting bed leaves the bottom together).
     """
     n = st.shape[0]
+    p = params[0]
     rep = report[0]
+    rep.status = 0
+    rep.events = 0
+    rep.grain = -1
+    rep.other = -1
+    rep.pair = 0
+    rep.wall = 0
+    rep.elastic = 0
+    rep.rest = 0
+    rep.wake = 0
+    rep.fixed = 0
+    rep.time = t_now
     nx = p.nx
     nz = p.nz
     head = np.full(nx * nz, -1, np.int64)
@@ -98,7 +114,6 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, sample_k, p, obs, report)
     tc = p.tc
     sdt = p.sample_dt
     r = p.radius
-    max_events = p.max_events
     rest_on = p.resting != 0
     n_rest = 0
     for i in range(n):
