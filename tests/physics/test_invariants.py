@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vibrobed import ContactParameters, Container, Simulation
-from vibrobed.engines.soft.preparation import place_grains, settle
+from vibrobed.engines.soft.preparation import come_to_rest, place_grains
 
 ELASTIC = ContactParameters(spring_per_mass=ContactParameters.from_restitution(0.9, 0.01).spring_per_mass,
                             normal_dissipation=0.0, tangential_dissipation=0.0)
@@ -68,7 +68,7 @@ def test_still_bed_settles_and_stays_at_rest():
     p = ContactParameters.from_restitution(0.9, 0.05)
     width = 26.0
     sim = Simulation(place_grains(60, width, 2.0, seed=4), contact=p, container=Container(width), dt=0.05 / 50)
-    settled, _ = settle(sim, max_time=300, tolerance=1e-8)
+    settled, _ = come_to_rest(sim, max_time=300, tolerance=1e-8)
     assert settled
     h0 = sim.mean_height()
     ke_scale = sim.n * sim.gravity * sim.diameter  # m0 g d0 per grain

@@ -10,7 +10,7 @@ import pytest
 from vibrobed import ContactParameters, Container, Simulation
 from vibrobed.engines.soft.kernels import fpenv
 from vibrobed.engines.soft.kernels.forces import collect_contacts, wall_candidates, wall_forces
-from vibrobed.engines.soft.preparation import place_grains, settle
+from vibrobed.engines.soft.preparation import come_to_rest, place_grains
 
 P = ContactParameters.from_restitution(0.9, 0.01)
 WIDTH = 26.0
@@ -19,7 +19,7 @@ WIDTH = 26.0
 def _shaken_bed(integrator="gear5", seed=1):
     sim = Simulation(place_grains(100, WIDTH, 2.0, seed), contact=P, container=Container(WIDTH), dt=2e-4,
                      integrator=integrator)
-    settle(sim, max_time=100)
+    come_to_rest(sim, max_time=100)
     sim.set_container(Container.from_alpha(WIDTH, 1.1, 2.0, 1.0))
     sim.advance(5000)
     return sim
@@ -100,7 +100,7 @@ def test_flush_to_zero_inside_kernels_only():
     assert fpenv.mxcsr() & fpenv.FTZ_DAZ == before & fpenv.FTZ_DAZ  # restored for NumPy and Python
     # a bed at rest: without flushing, the decaying higher derivatives reach subnormals
     rest = Simulation(place_grains(30, 10.0, 2.0, 2), contact=P, container=Container(10.0), dt=2e-4)
-    settle(rest, max_time=100)
+    come_to_rest(rest, max_time=100)
     rest.advance(200_000)
     g = rest.g
     subnormal = (g != 0) & (np.abs(g) < np.finfo(np.float64).tiny)

@@ -7,7 +7,7 @@ from vibrobed import Container, Simulation
 from vibrobed.contact.model import ContactModel
 from vibrobed.engines.soft.kernels import new_lists
 from vibrobed.engines.soft.kernels.generic import carry_history, save_history
-from vibrobed.engines.soft.preparation import place_grains, settle
+from vibrobed.engines.soft.preparation import come_to_rest, place_grains
 
 WIDTH = 26.0
 
@@ -48,7 +48,7 @@ def _frictional_bed(integrator="gear5"):
     m = ContactModel(contact_time=0.01, friction=0.5, rotation=True, law="hertz")
     sim = Simulation(place_grains(60, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=2e-4,
                      integrator=integrator)
-    settle(sim, max_time=30)  # a resting bed: its contacts hold static friction in their springs
+    come_to_rest(sim, max_time=30)  # a resting bed: its contacts hold static friction in their springs
     return m, sim
 
 
@@ -58,7 +58,7 @@ def test_physics_does_not_depend_on_the_list_skin():
     # steps: reassociated sums, amplified by the bed's chaos; a flipped spring gave 1e-2 mm)
     m = ContactModel(contact_time=0.1, friction=0.5, rotation=True)
     s = Simulation(place_grains(100, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=0.002)
-    settle(s, max_time=200)
+    come_to_rest(s, max_time=200)
     box = Container.from_alpha(WIDTH, 1.1, 2.0, 1.0)
     a, b = (Simulation(s.positions, contact=m, container=box, dt=0.002, skin=k) for k in (0.1, 0.2))
     rebuilds = 0
