@@ -102,14 +102,16 @@ def _rebuild(hist_on, x, z, p, lists, grains, report):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, fast, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains,
+def _step_forces(law, paper, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains,
                  acc, report, npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
     alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
     contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
-    ``fast``: the paper's model, on the passes of :mod:`.forces`; ``hist_on``: the model keeps
+    ``paper``: it is the paper's (linear) law, whose model without friction, rotation and
+    polydispersity runs the passes of :mod:`.forces`; ``hist_on``: the model keeps
     per-contact history (Coulomb friction, or a law that declares a ``HISTORY`` slot)."""
+    fast = paper and not friction and not rotation and not poly
     if alarm:
         classify_escape(x, z, p.width, report)
     if report[0].status != 0:
@@ -329,7 +331,7 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-def _make_gear_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
@@ -354,7 +356,7 @@ def _make_gear_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, 
             alarm = _PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, fast, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -387,7 +389,7 @@ def _make_gear_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, 
     return run
 
 
-def _make_verlet_run(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
@@ -406,7 +408,7 @@ def _make_verlet_run(law: ModuleType, fast: bool, friction: bool, rotation: bool
             alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, fast, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -439,7 +441,7 @@ def _make_verlet_run(law: ModuleType, fast: bool, friction: bool, rotation: bool
     return run
 
 
-def _make_accelerations(law: ModuleType, fast: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
     @njit(cache=True, error_model="numpy")
     def accelerations_at(g, vel, t, p, lists, grains, acc, report):
         """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
@@ -449,7 +451,7 @@ def _make_accelerations(law: ModuleType, fast: bool, friction: bool, rotation: b
         acc[1, :] = g_eff(p, t)
         om = vel[vel.shape[0] - 1]
         # as after an alarm: classify an escaped or NaN grain, else build the list
-        npc, nw = _step_forces(law, fast, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+        npc, nw = _step_forces(law, paper, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
                                p, lists, grains, acc, report, 0, 0)
         ftz_exit(old)
         _report(report, 0, npc, nw, 0, lists)
@@ -469,8 +471,7 @@ def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, po
 
 @cache
 def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
-    fast = law is paper_law and not friction and not rotation and not poly
-    key = (law, fast, friction, rotation, poly, history)
+    key = (law, law is paper_law, friction, rotation, poly, history)
     return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
                            accelerations_at=_make_accelerations(*key))
 
