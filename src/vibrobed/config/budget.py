@@ -45,7 +45,7 @@ def _log_dt(c) -> float:
     return math.log(prepare_contact_time(c)) - math.log(c.dt_fraction)
 
 
-def _logadd(a: float, b: float) -> float:
+def logadd(a: float, b: float) -> float:
     """ln(e^a + e^b)."""
     hi, lo = max(a, b), min(a, b)
     return hi if lo == -math.inf else hi + math.log1p(math.exp(lo - hi))
@@ -89,17 +89,17 @@ def _budget(c) -> dict[str, float]:
     ld = _log_dt(c)
     log_per = _log_period(c.amplitude, c.alpha, c.gravity) - ld  # nominal steps per period
     # settle(): chunks of round(1 cs / dt) (at least 1) steps until settle_time has passed
-    log_settle = _logadd(_logadd(math.log(c.settle_time) - ld, -ld), 0.0)
+    log_settle = logadd(logadd(math.log(c.settle_time) - ld, -ld), 0.0)
     log_prep = log_settle
     if c.compaction_taps:
         log_prep = math.log(2.0) + log_settle
         log_taps = math.log(c.compaction_taps) + _log_period(c.amplitude, c.compaction_alpha, c.gravity) - ld
-        log_prep = _logadd(log_prep, _logadd(log_taps, 0.0))  # compact(): round(taps T / dt) steps
+        log_prep = logadd(log_prep, logadd(log_taps, 0.0))  # compact(): round(taps T / dt) steps
     spp = engine_kind(c.engine).steps_per_period(c, _sampling(c))
     # rounded up to a multiple of the samplings: exactly as the run does, or (out of the float range) a bound
-    log_spp = math.log(spp) if spp is not None else _logadd(log_per, math.log(_sampling(c)))
+    log_spp = math.log(spp) if spp is not None else logadd(log_per, math.log(_sampling(c)))
     log_shake = math.log(c.transient + c.periods) + log_spp
-    log_total = _logadd(log_prep, log_shake)
+    log_total = logadd(log_prep, log_shake)
     rate = SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * c.n_grains
     secs = engine_kind(c.engine).log_seconds(c, log_prep, log_shake, math.log(rate))
     return {"log_prep": log_prep, "log_spp": log_spp, "log_shake": log_shake, "log_total": log_total, "log_seconds": secs}

@@ -61,10 +61,9 @@ def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_
     """The soft preparation's steps, plus the shaking at SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs/t_c)^½
     a period (it costs events, not steps)."""
     per_period = SECONDS_PER_PERIOD_GRAIN * config.n_grains * max(1.0, REFERENCE_TC / config.contact_time) ** 0.5
-    a = log_prep_steps + log_step_seconds
-    b = math.log(config.transient + config.periods) + math.log(per_period)
-    hi, lo = max(a, b), min(a, b)
-    return hi if lo == -math.inf else hi + math.log1p(math.exp(lo - hi))
+    from vibrobed.config.budget import logadd
+
+    return logadd(log_prep_steps + log_step_seconds, math.log(config.transient + config.periods) + math.log(per_period))
 
 
 def budget_extras(config, seconds: float) -> dict:

@@ -39,8 +39,9 @@ def steps_per_period(config, sampling: int) -> int | None:
 
 def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
     """Every step, preparation and shaking alike, costs ``exp(log_step_seconds)``."""
-    hi, lo = max(log_prep_steps, log_shake_steps), min(log_prep_steps, log_shake_steps)
-    return hi + math.log1p(math.exp(lo - hi)) + log_step_seconds
+    from vibrobed.config.budget import logadd
+
+    return logadd(log_prep_steps, log_shake_steps) + log_step_seconds
 
 
 def create(config, positions, container, dt: float):
