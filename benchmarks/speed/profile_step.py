@@ -5,12 +5,11 @@
 Each phase of a step is timed on its own, repeated in a compiled loop over the
 state of a shaken bed, and compared with the whole step (``Simulation.advance``).
 
-It profiles the engine's own kernels, so it reaches past vibrobed's public API: the
-Gear pass (``_CORRECT_PREDICT``, ``_CORRECT_OBS_PREDICT`` of
+It profiles the engine's own kernels through their public names: the Gear passes
+(``GEAR_CORRECT_PREDICT``, ``GEAR_CORRECT_OBS_PREDICT`` of
 ``vibrobed.engines.soft.kernels.integrators``), the vectorised force law
-(``_pair_contact_forces`` of ``...kernels.forces``) and a simulation's kernel state
-(``Simulation._lists``, ``._params``, ``._acc``). They are imported in one marked
-block and read in :func:`kernel_state`; the script breaks when the engine renames them.
+(``pair_contact_forces`` of ``...kernels.forces``) and what a step reads
+(``Simulation.kernel_inputs()``).
 """
 
 from __future__ import annotations
@@ -24,14 +23,16 @@ from numba import njit
 
 from vibrobed import ContactParameters, Container, Simulation
 from vibrobed.engines.soft.kernels import REPORT
-from vibrobed.engines.soft.kernels.forces import collect_contacts, gather_contacts, scatter_contacts, wall_forces
+from vibrobed.engines.soft.kernels.forces import (
+    collect_contacts,
+    gather_contacts,
+    pair_contact_forces,
+    scatter_contacts,
+    wall_forces,
+)
 from vibrobed.engines.soft.kernels.fpenv import ftz_enter, ftz_exit
-from vibrobed.engines.soft.kernels.integrators import OBS_EVERY
+from vibrobed.engines.soft.kernels.integrators import GEAR_CORRECT_OBS_PREDICT, GEAR_CORRECT_PREDICT, OBS_EVERY
 from vibrobed.engines.soft.preparation import come_to_rest, place_grains
-
-# engine internals, not public API (see the module's docstring)
-from vibrobed.engines.soft.kernels.forces import _pair_contact_forces  # isort: skip
-from vibrobed.engines.soft.kernels.integrators import _CORRECT_OBS_PREDICT, _CORRECT_PREDICT  # isort: skip
 
 REPS = 100_000
 
@@ -41,9 +42,9 @@ def _gear_sweeps(g, acc, ref, prm, obs, h2, inv_dt, reps):
     old = ftz_enter()  # as in the engine's kernels
     for r in range(reps):
         if r % OBS_EVERY == 0:  # the observables are sampled on every OBS_EVERY-th step
-            _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+            GEAR_CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
         else:
-            _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
+            GEAR_CORRECT_PREDICT(g, acc, ref, h2, inv_dt, -1.0, prm, obs)
     ftz_exit(old)
 
 
@@ -73,19 +74,13 @@ def _gather(x, z, vx, vz, pi, pj, m, touching, buf, report, reps):
 def _law(buf, work, m, k, dn, reps):
     for _ in range(reps):
         work[:, :m] = buf[:, :m]
-        _pair_contact_forces(work, m, k, dn, dn, 2.0, -math.inf)
+        pair_contact_forces(work, m, k, dn, dn, 2.0, -math.inf)
 
 
 @njit(error_model="numpy")
 def _scatter(ax, az, pi, pj, m, touching, buf, reps):
     for _ in range(reps):
         scatter_contacts(ax, az, pi, pj, touching, m, buf)
-
-
-def kernel_state(sim: Simulation):
-    """The kernel state of ``sim`` (engine internals): its neighbour lists, its parameter record and
-    its acceleration buffer (a copy)."""
-    return sim._lists, sim._params, sim._acc.copy()
 
 
 def main(argv=None) -> None:
@@ -107,7 +102,7 @@ def main(argv=None) -> None:
         whole.append((time.perf_counter() - t0) / n * 1e6)
     g = sim.g.copy()
     x, z, vx, vz = g[0, 0], g[0, 1], g[1, 0] / sim.dt, g[1, 1] / sim.dt
-    ls, params, acc = kernel_state(sim)
+    ls, params, acc = sim.kernel_inputs()
     pi, pj, npairs = ls.pi, ls.pj, int(ls.n_pairs[0])
     touching = np.zeros(pi.size, dtype=np.int64)
     mask = np.zeros(pi.size, dtype=np.uint8)

@@ -164,3 +164,27 @@ def test_the_runner_results_and_cli_never_ask_which_engine():
             if needle in text:
                 offenders.append(f"{rel}: {needle}")
     assert not offenders, offenders
+
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+@pytest.mark.skipif(not BENCHMARKS.is_dir(), reason="benchmarks/ is not beside the tests (installed package)")
+def test_benchmarks_use_public_names_and_no_path_hacks():
+    """What a benchmark needs is public API: no ``_name`` imported from vibrobed, no private
+    module, no attribute ``obj._name`` read, no ``sys.path`` edited."""
+    found = []
+    for path in sorted(BENCHMARKS.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "vibrobed":
+                private = [p for p in node.module.split(".") if p.startswith("_") and p != "__init__"]
+                private += [a.name for a in node.names if a.name.startswith("_")]
+                found += [f"{path.name}: from {node.module} import {p}" for p in private]
+            elif isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+                owner = ast.unparse(node.value)
+                if owner != "self":  # a benchmark's own classes may keep private state
+                    found.append(f"{path.name}:{node.lineno}: {owner}.{node.attr}")
+            elif isinstance(node, ast.Attribute) and ast.unparse(node) == "sys.path":
+                found.append(f"{path.name}:{node.lineno}: sys.path")
+    assert not found, found

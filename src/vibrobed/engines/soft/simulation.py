@@ -305,6 +305,13 @@ class Simulation(TimeAverages):
         """The soft engine adds nothing to a run's summary beyond the contacts in its series."""
         return {}
 
+    def kernel_inputs(self) -> tuple:
+        """What the compiled step reads besides the Gear state ``g``, for profilers of a step
+        (``benchmarks/speed/profile_step.py``): the neighbour lists, the parameter record and
+        a copy of the acceleration buffer. Their layout is the kernels' own and may change
+        between versions; checkpoints use :meth:`get_state`."""
+        return self._lists, self._params, self._acc.copy()
+
     def get_state(self) -> dict[str, np.ndarray | int | float]:
         """Everything needed to continue bit-identically (for checkpoints): the Gear or
         Verlet state, clock, accumulated averages, the pair list in use (its order fixes

@@ -125,7 +125,7 @@ def classify_escape(x, z, width, report):
 
 
 @njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz", "arcp"})
-def _pair_contact_forces(buf, m, k, dn, dt_, d0, floor):
+def pair_contact_forces(buf, m, k, dn, dt_, d0, floor):
     """Vectorised force law over the m gathered contacts: buf rows (dx, dz, wx, wz) in,
     rows 0, 1 replaced by the acceleration (g_x, g_z) of the first grain of each pair.
 
@@ -223,6 +223,6 @@ def pair_forces(x, z, vx, vz, vscale, ax, az, lists, p, report):
     touching = lists.touching
     m = collect_contacts(x, z, lists.pi, lists.pj, lists.n_pairs[0], d02, touching, lists.mask)
     gather_contacts(x, z, vx, vz, vscale, lists.pi, lists.pj, touching, m, lists.buf, 0.25 * d02, report)
-    _pair_contact_forces(lists.buf, m, p.kn, p.cn, p.ct, d0, p.floor)
+    pair_contact_forces(lists.buf, m, p.kn, p.cn, p.ct, d0, p.floor)
     scatter_contacts(ax, az, lists.pi, lists.pj, touching, m, lists.buf)
     return m

@@ -324,8 +324,9 @@ _G = {rot: [_make_gear_pass(c, pr, o, rot) for c, pr, o in
 _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
             ((False, True, False), (True, True, False), (True, True, True), (True, False, False), (True, False, True))]
       for rot in (False, True)}
-# module-level names: kernels reach the passes as globals, never through closure cells
-(_PREDICT, _CORRECT_PREDICT, _CORRECT_OBS_PREDICT, _CORRECT_OBS, _CORRECT) = _G[False]
+# module-level names: kernels reach the passes as globals, never through closure cells; the five Gear
+# passes without rotation are public (GEAR_*), for profilers of a step (benchmarks/speed/profile_step.py)
+(GEAR_PREDICT, GEAR_CORRECT_PREDICT, GEAR_CORRECT_OBS_PREDICT, GEAR_CORRECT_OBS, GEAR_CORRECT) = _G[False]
 (_PREDICT_R, _CORRECT_PREDICT_R, _CORRECT_OBS_PREDICT_R, _CORRECT_OBS_R, _CORRECT_R) = _G[True]
 (_V_DRIFT, _V_KICK_DRIFT, _V_KICK_OBS_DRIFT, _V_KICK, _V_KICK_OBS) = _V[False]
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
@@ -353,7 +354,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
         if rotation:
             alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
         else:
-            alarm = _PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+            alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
             npc, nw = _step_forces(law, paper, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
@@ -371,18 +372,18 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
                     else:
                         alarm = _CORRECT_PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
                 elif sample:
-                    alarm = _CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+                    alarm = GEAR_CORRECT_OBS_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
                 else:
-                    alarm = _CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+                    alarm = GEAR_CORRECT_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
             elif rotation:
                 if sample:
                     _CORRECT_OBS_R(g, acc, ref, h2, inv_dt, 0.0, p, obs)
                 else:
                     _CORRECT_R(g, acc, ref, h2, inv_dt, 0.0, p, obs)
             elif sample:
-                _CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+                GEAR_CORRECT_OBS(g, acc, ref, h2, inv_dt, 0.0, p, obs)
             else:
-                _CORRECT(g, acc, ref, h2, inv_dt, 0.0, p, obs)
+                GEAR_CORRECT(g, acc, ref, h2, inv_dt, 0.0, p, obs)
         _report(report, step0 + n_steps, npc, nw, n_steps, lists)
         ftz_exit(old)
 
