@@ -145,11 +145,12 @@ def test_plot_cli_writes_the_sweeps_figure(cli_sweep, capsys):
 def test_sweep_cli_exit_1_and_lists_a_failed_point(tmp_path, capsys):
     grid = tmp_path / "bad.toml"
     base = "\n".join(f"{k} = {v}" for k, v in TINY.items())
-    grid.write_text(f"seeds = [0]\n[base]\n{base}\ncontact_time = 0.1\n[grid]\ndt_fraction = [1.0]\n")  # blows up
+    # an event engine allowed one event per period stops at its second event
+    grid.write_text(f"seeds = [0]\n[base]\n{base}\ncontact_time = 0.1\nengine = \"event\"\n[grid]\nevent_cap_per_period = [1]\n")
     out = tmp_path / "out"
     assert main(["sweep", str(grid), "--out", str(out), "--quiet", "--workers", "1"]) == 1
     printed = capsys.readouterr().out
-    assert "(0 of 1 runs finished)" in printed and "1 point(s) failed" in printed and "SimulationError" in printed
+    assert "(0 of 1 runs finished)" in printed and "1 point(s) failed" in printed and "EventError" in printed
     assert load_sweep(out)["status"].values.ravel().tolist() == ["failed"]
 
 

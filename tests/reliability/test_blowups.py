@@ -58,13 +58,22 @@ def test_excessive_overlap():
     assert d < 1.0  # centres closer than d0/2 when it stopped
 
 
-def test_a_run_that_blows_up_reports_and_writes_no_result(tmp_path, capsys):
+def test_a_run_that_blows_up_reports_and_writes_no_result(tmp_path, capsys, monkeypatch):
+    """A step beyond the stability bound is refused before the run (tests/physics/test_stability.py); here the
+    check is bypassed, as for a cause it cannot foresee, to reach the engine's own report: exit 3, the time, step
+    and grain, the likely cause the check names afterwards, and no result."""
     from vibrobed.cli.main import main
+    from vibrobed.engines.soft import kind
 
+    args = ["run", "--tc", "0.1", "--grains", "20", "--width", "5", "--periods", "2", "--transient", "0",
+            "--dt-fraction", "0.5", "--quiet", "--out", str(tmp_path / "refused")]
+    assert main(args) == 2 and "unstable for the side wall" in capsys.readouterr().err
+    assert not (tmp_path / "refused").exists()
+    monkeypatch.setattr(kind, "check", lambda config: None)
     out = tmp_path / "o"
-    code = main(["run", "--tc", "0.1", "--grains", "20", "--width", "5", "--periods", "2", "--transient", "0",
-                 "--dt-fraction", "0.5", "--quiet", "--out", str(out)])
+    code = main([*args[:-1], str(out)])
     err = capsys.readouterr().err
     assert code == 3
     assert "blew up at t =" in err and "step" in err and "grain" in err
+    assert "likely cause: stiffness: dt is 27× gear5's stable step for the side wall" in err
     assert not (out / "result.nc").exists() and not (out / "summary.json").exists()

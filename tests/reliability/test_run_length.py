@@ -51,7 +51,8 @@ def test_a_period_shorter_than_a_step_is_refused_naming_fields_and_numbers(chang
 
 
 def test_the_period_rule_is_twenty_nominal_steps():
-    base = RunConfig(compaction_taps=0)
+    # a short period (A0 = 0.05 mm) and a long t_c, so that 20 steps per period are also a stable step
+    base = RunConfig(compaction_taps=0, contact_time=1.0, amplitude=0.05)
     dt_fraction = MIN_STEPS_PER_PERIOD * base.contact_time / _period(base)  # exactly 20 steps per period
     ok = base.replace(dt_fraction=dt_fraction * 1.01)
     assert 20 <= _period(ok) / ok.dt < 20.5

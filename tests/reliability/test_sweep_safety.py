@@ -70,12 +70,12 @@ def test_killed_sweep_resumes_and_matches(reference, tmp_path):
 
 
 def test_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
-    # dt_fraction = 0.5 (two steps per contact) makes the integration blow up
-    spec = SweepSpec("fail", {**BASE, "alpha": 2.0}, {"dt_fraction": [50.0, 0.5]}, (0,))
+    # an event engine allowed one event per period stops at its second event (an error no check foresees)
+    spec = SweepSpec("fail", {**BASE, "alpha": 2.0, "engine": "event"}, {"event_cap_per_period": [10**8, 1]}, (0,))
     ds = run_sweep(spec, tmp_path, workers=1, progress=False)
     assert list(ds["status"].values.ravel()) == ["ok", "failed"]
     failed = json.loads(ds.attrs["failed"])
-    assert len(failed) == 1 and "blew up" in failed[0]
+    assert len(failed) == 1 and "event storm" in failed[0]
     assert np.isfinite(ds["J"].values[0, 0]) and np.isnan(ds["J"].values[1, 0])
     # the failed point is retried on the next run and fails the same way, the good one is kept
     again = run_sweep(spec, tmp_path, workers=1, progress=False)

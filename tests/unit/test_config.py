@@ -59,9 +59,10 @@ def test_missing_and_malformed_files(tmp_path):
 
 def test_warnings_for_dubious_but_legal_settings():
     assert warnings_for(RunConfig()) == []
-    w = warnings_for(RunConfig(dt_fraction=10, contact_time=2.0, periods=5))
-    assert len(w) == 3
-    assert any("dt_fraction" in x for x in w) and any("overlap" in x for x in w) and any("periods" in x for x in w)
+    w = warnings_for(RunConfig(dt_fraction=17, contact_time=1.0, amplitude=0.1, periods=5))
+    assert len(w) == 3  # (t_c = 2 cs with the default A0 is refused: its impacts would overlap by 1.5 d0)
+    assert any("dt_fraction = 17 < 20" in x for x in w)
+    assert any("overlap" in x for x in w) and any("periods" in x for x in w)
 
 
 def test_tangential_resolution_warning_for_rotation_and_friction():
@@ -75,7 +76,10 @@ def test_tangential_resolution_warning_for_rotation_and_friction():
     assert not any("tangential slip" in w for w in warnings_for(c.replace(dt_fraction=200.0)))
     assert not any("tangential slip" in w for w in warnings_for(RunConfig(friction_coefficient=0.5)))  # no rotation: 1.19/t_c
     # a side walls' tangential dashpot stiffer than the paper's: rate f D_t (f = 100: 1054 cs⁻¹, 4.7 steps of t_c/50)
-    fast = RunConfig(wall_tangential_factor=100.0)
+    # at t_c/50 it is beyond Gear-5's stable step for a dashpot (c dt = 0.21 > 0.163), refused; at t_c/70 it runs
+    with pytest.raises(ConfigError, match="tangential dashpot"):
+        RunConfig(wall_tangential_factor=100.0)
+    fast = RunConfig(wall_tangential_factor=100.0, dt_fraction=70.0)
     assert tangential_rate(fast) == pytest.approx(100.0 * -math.log(0.9) / 0.01, rel=1e-12)
     assert any("wall_tangential_factor = 100" in w and "use dt_fraction >= 211" in w for w in warnings_for(fast))
     assert tangential_rate(RunConfig(wall_tangential_factor=10.0)) is None  # slower than the paper's walls

@@ -21,6 +21,8 @@ def add_law_arguments(p, number) -> None:
     for field, (flag, helptext) in LAW_FLAGS.items():
         p.add_argument(flag, dest=field, type=number, default=None, help=helptext)
     p.add_argument("--rotation", action="store_true", default=None, help="grains rotate (I = m d^2/8)")
+    p.add_argument("--limit-damping", dest="clip_normal", action="store_true", default=None,
+                   help="no attractive normal force: the dashpot cannot pull (limit_damping)")
 
 
 def model_from(args):
@@ -30,7 +32,7 @@ def model_from(args):
     from vibrobed.runner.protocol import contact_model
 
     data = {"restitution": args.eps, "contact_time": args.tc, "wall_factor": args.wall_factor}
-    for field in list(LAW_FLAGS) + ["rotation", "wall_tangential_factor"]:
+    for field in list(LAW_FLAGS) + ["rotation", "clip_normal", "wall_tangential_factor"]:
         v = getattr(args, field, None)
         if v is not None:
             data[field] = v
@@ -62,6 +64,8 @@ def cmd_collide(args) -> int:
     print(f"  restitution   eps = {out['eps']:.6g}      (model: {out['eps_expected']:.6g})")
     lim = out["sliding_limit"]
     print(f"  dvt/vn = {out['dvt_over_vn']:.6g}" + (f"   (sliding throughout: mu (1 + eps) = {lim:.6g})" if lim else ""))
+    print(f"  attraction    pull/push = {out['attractive_share']:.4g}   (the normal impulse pulling at the end of "
+          f"the contact over the pushing one)")
     print("  final angular velocities: " + ", ".join(f"{w:.6g}" for w in out["omega"]) + " rad/cs")
     if args.json:
         print(json.dumps(out))

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 from vibrobed.config.budget import WARN_SECONDS, WARN_STEPS, _budget, budget_text, contact_parameters_or_error
 from vibrobed.container import max_grains_in_box
+from vibrobed.engines.registry import engine_kind
 
 if TYPE_CHECKING:  # for the annotations only
     from vibrobed.config.schema import RunConfig
@@ -78,4 +79,4 @@ def warnings_for(config: RunConfig) -> list[str]:
         )
     if config.periods < 20:
         out.append(f"periods = {config.periods} < 20: averages over so few periods are noisy")
-    return out
+    return out + engine_kind(config.engine).warnings(config)

@@ -61,7 +61,8 @@ class RunConfig:
     wall_factor: float = _f(20.0, "lateral-wall dissipation D̃/D", lo=0.0)
     wall_tangential_factor: float | None = _f(None, "lateral walls' tangential dashpot D̃_t/D_t (unset: wall_factor, "
                                                     "the paper's; 0: grains slide freely along the side walls)", lo=0.0)
-    clip_normal: bool = _f(False, "clip attractive normal forces to zero")
+    clip_normal: bool = _f(False, "clip attractive normal forces to zero (limit_damping, as LAMMPS names it; "
+                                  "off in the paper's model)")
     contact_law: str = _f("linear", "normal contact law (linear: the paper)", choices=LAW_NAMES)
     reference_velocity: float = _f(1.0, "impact speed at which a Hertz contact has (restitution, contact_time)", "mm/cs",
                                    lo=0.0, lo_open=True)
@@ -125,7 +126,6 @@ class RunConfig:
                 f"cell_size: {self.cell_size:g} d0 cuts the box (width {self.width:g} d0) into {self.width / self.cell_size:.3g} "
                 f"flux cells across; at most {MAX_FLUX_CELLS}"
             )
-        _check_engine(self)
         _check_periods(self)
         b = _budget(self)
         if b["log_total"] > math.log(self.max_steps):
@@ -136,6 +136,7 @@ class RunConfig:
                 f"config file or a sweep's [base])"
             )
         _check_numbers(self)
+        _check_engine(self)  # last: the engine's own checks (the soft engine's stability) see finite, sane numbers
 
     # -- derived ------------------------------------------------------------------
     @property
@@ -277,11 +278,26 @@ def _engine_tables(data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+# other spellings of a setting: alias -> field (the field's own name is the one results store)
+ALIASES = {"limit_damping": "clip_normal"}
+
+
+def _aliases(data: dict[str, Any]) -> dict[str, Any]:
+    out = dict(data)
+    for alias, name in ALIASES.items():
+        if alias in out:
+            value = out.pop(alias)
+            if name in out and out[name] != value:
+                raise ConfigError(f"{alias}: given twice with different values (as {alias} and as {name})")
+            out[name] = value
+    return out
+
+
 def from_mapping(data: dict[str, Any]) -> RunConfig:
-    """Build a config from a flat mapping; unknown keys are an error."""
+    """Build a config from a flat mapping; unknown keys are an error (``ALIASES`` spell some fields otherwise)."""
     if not isinstance(data, dict):
         raise ConfigError(f"config: expected a table of settings, got {type(data).__name__}")
-    data = _engine_tables(data)
+    data = _aliases(_engine_tables(data))
     unknown = sorted(set(data) - set(FIELDS))
     if unknown:
         raise ConfigError(f"{unknown[0]}: unknown setting (known: {', '.join(FIELDS)})")

@@ -43,6 +43,13 @@ and, where the law needs them:
 ``plastic_overlap(restitution)``
     Where the force of a head-on contact of this restitution ends, as a fraction of its
     largest overlap (``vibrobed collide`` measures the contact time to there). Default 0.
+``oscillators(constants, side_factor, side_t_factor, speed)``
+    Each partner's contact (``"pair"``, ``"bottom"``, ``"side_wall"``) linearised at its
+    stiffest point in a head-on impact at ``speed`` [mm/cs], as an :class:`Oscillator`:
+    what the soft engine's stability check reads (:mod:`vibrobed.engines.soft.stability`).
+    Default: the damped linear oscillator with the law's head-on (t_c, ε) of ``contacts``
+    (exact for a linear law; a partner that never rebounds is left out) and no tangential
+    dashpot.
 ``ABRUPT_END``
     True when the normal force jumps to zero as the contact ends (a dashpot still pulling
     at the separation speed): ``vibrobed collide`` then takes a finer step. Default False.
@@ -54,6 +61,7 @@ See docs/contact-laws.md.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from types import ModuleType
@@ -79,6 +87,37 @@ class Parameter:
     meaning: str
 
 
+@dataclass(frozen=True)
+class Oscillator:
+    """A contact linearised: ẍ + c ẋ + k x = 0 for the overlap, per unit of the contact's normal
+    reduced mass (m0/2 for a d0 pair, m0 on a wall).
+
+    k [cs⁻²], c [cs⁻¹] : the normal stiffness and dashpot;
+    c_t [cs⁻¹] : the tangential dashpot on the same mass (the slip of grains that do not rotate);
+    k_t [cs⁻²] : the tangential spring's base (Coulomb friction's spring is ``tangential_stiffness_ratio`` × it);
+    overlap [mm] : the largest overlap of the impact, undamped (an upper bound).
+    """
+
+    k: float
+    c: float
+    c_t: float
+    k_t: float
+    overlap: float
+
+
+def _oscillators_from_contacts(module):
+    def oscillators(constants: dict, side_factor: float, side_t_factor: float, speed: float) -> dict:
+        out = {}
+        for where, (t, eps) in module.contacts(constants, side_factor, speed).items():
+            if math.isfinite(t) and eps > 0.0:
+                mu = -math.log(eps) / t
+                k = (math.pi / t) ** 2 + mu * mu
+                out[where] = Oscillator(k, 2.0 * mu, 0.0, k, speed / math.sqrt(k))
+        return out
+
+    return oscillators
+
+
 def _no_extra_summary(constants: dict, side_factor: float, parameters: dict) -> dict:
     return {}
 
@@ -101,6 +140,7 @@ class Law:
     contacts: Callable[[dict, float, float], dict]
     extra_summary: Callable[[dict, float, dict], dict]
     plastic_overlap: Callable[[float], float]
+    oscillators: Callable[[dict, float, float, float], dict]
     abrupt_end: bool
 
     @classmethod
@@ -124,6 +164,7 @@ class Law:
             constants=module.constants, derived=module.derived, contacts=module.contacts,
             extra_summary=getattr(module, "extra_summary", _no_extra_summary),
             plastic_overlap=getattr(module, "plastic_overlap", _no_plastic_overlap),
+            oscillators=getattr(module, "oscillators", None) or _oscillators_from_contacts(module),
             abrupt_end=bool(getattr(module, "ABRUPT_END", False)),
         )
 

@@ -148,6 +148,12 @@ class EngineKind(Protocol):
     def check(self, config) -> str | None:
         """A one-line reason why this engine cannot run ``config`` (None: it can)."""
 
+    def warnings(self, config) -> list[str]:
+        """One-line warnings about legal but doubtful settings for this engine (stability, validity)."""
+
+    def likely_cause(self, config, error: EngineError) -> str | None:
+        """The likely cause of ``error`` in a run of ``config``, where the engine's checks can tell (None: they cannot)."""
+
     def prepare_contact_time(self, config) -> float:
         """The contact time [cs] of the soft preparation of the bed."""
 

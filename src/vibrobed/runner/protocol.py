@@ -37,6 +37,7 @@ import numpy as np
 from vibrobed._version import __version__
 from vibrobed.config import RunConfig, steps_per_period, to_toml
 from vibrobed.container import Container
+from vibrobed.engines.base import EngineError
 from vibrobed.engines.common import contact_model, contact_parameters, grain_diameters  # noqa: F401  (0.2 API)
 from vibrobed.engines.registry import engine_kind
 from vibrobed.engines.soft.preparation import preparation_key  # noqa: F401  (0.2 API)
@@ -219,21 +220,27 @@ def run(
         rd.mkdir(parents=True, exist_ok=True)
         atomic_write_text(rd / CONFIG_FILE, to_toml(config))
     ckpt = rd / CHECKPOINT if rd is not None else None
-    if resume and ckpt is not None and ckpt.exists():
-        runner.restore(ckpt)
-    else:
-        runner.prepare(Path(prepared_dir) if prepared_dir is not None else None)
-    last_ckpt = time.perf_counter()
-    while not runner.done():
-        runner.advance_period()
-        if progress is not None:
-            progress("shake", runner.period, runner.total_periods)
-        if ckpt is None or runner.done():
-            continue
-        k = config.checkpoint_every
-        if (k and runner.period % k == 0) or (not k and time.perf_counter() - last_ckpt >= AUTO_CHECKPOINT_SECONDS):
-            runner.checkpoint(ckpt)
-            last_ckpt = time.perf_counter()
+    try:
+        if resume and ckpt is not None and ckpt.exists():
+            runner.restore(ckpt)
+        else:
+            runner.prepare(Path(prepared_dir) if prepared_dir is not None else None)
+        last_ckpt = time.perf_counter()
+        while not runner.done():
+            runner.advance_period()
+            if progress is not None:
+                progress("shake", runner.period, runner.total_periods)
+            if ckpt is None or runner.done():
+                continue
+            k = config.checkpoint_every
+            if (k and runner.period % k == 0) or (not k and time.perf_counter() - last_ckpt >= AUTO_CHECKPOINT_SECONDS):
+                runner.checkpoint(ckpt)
+                last_ckpt = time.perf_counter()
+    except EngineError as exc:  # name the likely cause where the pre-run checks can tell
+        cause = engine_kind(config.engine).likely_cause(config, exc)
+        if cause and len(exc.args) == 1:
+            exc.args = (f"{exc.args[0]}; likely cause: {cause}",)
+        raise
     result = runner.result()
     result.set_wall_time(time.perf_counter() - t_start)
     if rd is not None:

@@ -13,7 +13,11 @@ with a tangential relative speed ``tangential`` (no gravity, no shaking). Measur
   Velocities are resolved on the axes of the impact (the initial normal and tangent),
   so an oblique pair impact, whose normal turns by about v_t t_c/d0 during the
   contact, is measured against a fixed frame;
-* the grains' final angular velocities [rad/cs] (counter-clockwise in the x–z plane).
+* the grains' final angular velocities [rad/cs] (counter-clockwise in the x–z plane);
+* ``attractive_share``: the normal impulse that pulls (a dashpot at the end of a contact,
+  where F_n = K δ + γ v_n < 0) over the one that pushes, summed step by step from the
+  changes of the normal approach rate while the grains overlap (0 with ``clip_normal``,
+  LAMMPS's ``limit_damping``).
 
 With dt = t_c/1000 (``dt_fraction``), and dt ≤ 2.5e-4/μ for a contact of damping rate μ
 when the law's force jumps to zero at the end of the contact (a linear dashpot: it costs
@@ -83,14 +87,19 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
         return rad - p[0, 0], -v[0, 0], v[0, 1]
 
     plastic = law.plastic_overlap(eps_exp)  # δ0/δ_max where the force ends
-    t_prev, d_prev = sim.time, overlap_and_rates(sim)[0]
+    t_prev, d_prev, vn_prev, _ = sim.time, *overlap_and_rates(sim)
+    push = pull = 0.0  # the normal impulse per reduced mass: the approach rate's fall (push) and rise (pull)
     start = end = math.nan
     d_max = 0.0
     limit = int(50 * t_exp / dt)
     for _ in range(limit):
         sim.advance(1)
-        d, _, _ = overlap_and_rates(sim)
+        d, vn, _ = overlap_and_rates(sim)
         t = sim.time
+        if d > 0.0 or d_prev > 0.0:
+            push += max(vn_prev - vn, 0.0)
+            pull += max(vn - vn_prev, 0.0)
+        vn_prev = vn
         if math.isnan(start):
             if d_prev <= 0.0 < d:
                 start = t_prev + (t - t_prev) * (-d_prev) / (d - d_prev)
@@ -110,6 +119,6 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
         "partner": partner, "law": model.law, "speed": speed, "tangential": tangential, "dt": dt,
         "t_c": end - start, "eps": -vn_after / speed, "dvt_over_vn": (tangential - vt_after) / speed,
         "omega": [float(w) for w in sim.angular_velocities],
-        "t_c_expected": t_exp, "eps_expected": eps_exp,
+        "t_c_expected": t_exp, "eps_expected": eps_exp, "attractive_share": pull / push if push > 0 else math.nan,
         "sliding_limit": None if model.friction is None else model.friction * (1.0 + eps_exp),
     }

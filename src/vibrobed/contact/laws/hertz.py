@@ -29,7 +29,7 @@ import math
 from functools import lru_cache
 
 from vibrobed._jit import njit
-from vibrobed.contact.law import Parameter
+from vibrobed.contact.law import Oscillator, Parameter
 
 DESCRIPTION = "Hertz with Tsuji damping"
 PARAMETERS = (Parameter("reference_velocity", "--v-ref", "impact speed [mm/cs] at which a Hertz contact has (eps, t_c)"),)
@@ -110,6 +110,19 @@ def extra_summary(c: dict, side_factor: float, parameters: dict) -> dict[str, fl
             out[f"t_c_{where}_at_{tag}_v_ref"] = t
             out[f"eps_{where}_at_{tag}_v_ref"] = e
     return out
+
+
+def oscillators(c: dict, side_factor: float, side_t_factor: float, speed: float) -> dict[str, Oscillator]:
+    """The contacts linearised at the largest overlap δ of an undamped impact at ``speed``
+    (½ m v² = (2/5) K_H δ^{5/2}), where Hertz is stiffest: k = (3/2) K_H δ^{1/2}/m, the dashpot
+    c sqrt(m K_H) δ^{1/4}/m, the tangential spring base K_H δ^{1/2}/m (m = m0/2 for a pair, m0 on a wall)."""
+    def osc(kh, m, nf=1.0, tf=1.0):  # nf, tf: the side walls' factors of the normal and tangential dashpots
+        d = (1.25 * m * speed * speed / kh) ** 0.4
+        g = c["cn"] * math.sqrt(m * kh) * d**0.25 / m
+        return Oscillator(1.5 * kh * math.sqrt(d) / m, nf * g, tf * c["ct"] * g, kh * math.sqrt(d) / m, d)
+
+    return {"pair": osc(c["kn"], 0.5), "bottom": osc(c["kn_wall"], 1.0),
+            "side_wall": osc(c["kn_wall"], 1.0, side_factor, side_t_factor)}
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 from vibrobed._jit import njit
+from vibrobed.contact.law import Oscillator
 from vibrobed.contact.params import oscillator_contact
 
 DESCRIPTION = "linear spring–dashpot (the paper, Eqs. 1–2)"
@@ -49,6 +50,15 @@ def contacts(c: dict, side_factor: float, speed: float) -> dict[str, tuple[float
     tb, eb = oscillator_contact(c["kn_wall"], 0.5 * c["cn_wall"])
     ts, es = oscillator_contact(c["kn_wall"], 0.5 * side_factor * c["cn_wall"])
     return {"pair": (tp, ep), "bottom": (tb, eb), "side_wall": (ts, es)}
+
+
+def oscillators(c: dict, side_factor: float, side_t_factor: float, speed: float) -> dict[str, Oscillator]:
+    """The contacts as oscillators (exact: the law is linear): per reduced mass m0/2 (pair) or m0 (walls)."""
+    def osc(k, cn, ct):
+        return Oscillator(k, cn, ct, k, speed / math.sqrt(k))
+
+    return {"pair": osc(2.0 * c["kn"], 2.0 * c["cn"], 2.0 * c["ct"]), "bottom": osc(c["kn_wall"], c["cn_wall"], c["ct_wall"]),
+            "side_wall": osc(c["kn_wall"], side_factor * c["cn_wall"], side_t_factor * c["ct_wall"])}
 
 
 @njit(cache=True, error_model="numpy", inline="always")

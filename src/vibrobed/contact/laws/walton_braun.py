@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 from vibrobed._jit import njit
+from vibrobed.contact.law import Oscillator
 
 DESCRIPTION = "Walton–Braun hysteretic (plastic loading, elastic unloading)"
 PARAMETERS = ()
@@ -54,6 +55,16 @@ def contacts(c: dict, side_factor: float, speed: float) -> dict[str, tuple[float
 def plastic_overlap(restitution: float) -> float:
     """δ0/δ_max = 1 − K1/K2 = 1 − ε² of a head-on contact: where its force ends."""
     return 1.0 - restitution**2
+
+
+def oscillators(c: dict, side_factor: float, side_t_factor: float, speed: float) -> dict[str, Oscillator]:
+    """The contacts as oscillators at their stiffest, unloading (K2 = K1/ε²), per reduced mass m0/2 (pair) or m0
+    (walls); no normal dashpot; the overlap of the loading K1."""
+    def osc(k1, ct):
+        return Oscillator(k1 * c["k2_ratio"], 0.0, ct, k1, speed / math.sqrt(k1))
+
+    return {"pair": osc(2.0 * c["kn"], 2.0 * c["ct"]), "bottom": osc(c["kn_wall"], c["ct_wall"]),
+            "side_wall": osc(c["kn_wall"], side_t_factor * c["ct_wall"])}
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -37,10 +37,30 @@ def check(config) -> str | None:
         ("clip_normal", config.clip_normal, not config.clip_normal),
     ) if not ok]
     if not bad:
-        return None
+        return _preparation_refusal(config)
     name, v = bad[0]
     return (f"{name}: the event engine supports the paper's model only (linear law, viscous tangential "
             f"dashpot, equal disks, no rotation, unclipped), got {name} = {v!r}")
+
+
+def _preparation_refusal(config) -> str | None:
+    """The soft preparation's own stability and validity check, at its contact time."""
+    from types import SimpleNamespace
+
+    from vibrobed.engines.soft.stability import refusal
+
+    why = refusal(SimpleNamespace(**{**config.to_dict(), "contact_time": prepare_contact_time(config)}))
+    return None if why is None else f"the bed's soft preparation (t_c = {prepare_contact_time(config):g} cs): {why}"
+
+
+def warnings(config) -> list[str]:
+    """The event engine has no step to warn about (its soft preparation runs at its own contact time)."""
+    return []
+
+
+def likely_cause(config, error) -> str | None:
+    """An event engine's error names its cause itself (event storm, overlap, root finding)."""
+    return None
 
 
 def prepare_contact_time(config) -> float:

@@ -18,8 +18,26 @@ ALWAYS_KEYED: tuple[str, ...] = ()
 
 
 def check(config) -> str | None:
-    """The soft engine runs every combination the config accepts."""
-    return None
+    """Refuses a step beyond a contact's stability bound and an impact deeper than the engine allows
+    (:func:`vibrobed.engines.soft.stability.refusal`)."""
+    from vibrobed.engines.soft.stability import refusal
+
+    return refusal(config)
+
+
+def warnings(config) -> list[str]:
+    """A step close to a stability bound, deep impacts, overdamped partners that hold grains
+    (:func:`vibrobed.engines.soft.stability.warnings`)."""
+    from vibrobed.engines.soft.stability import warnings as soft_warnings
+
+    return soft_warnings(config)
+
+
+def likely_cause(config, error) -> str | None:
+    """What the pre-run checks tell about a blow-up (:func:`vibrobed.engines.soft.stability.likely_cause`)."""
+    from vibrobed.engines.soft.stability import likely_cause as cause
+
+    return cause(config, error)
 
 
 def prepare_contact_time(config) -> float:
