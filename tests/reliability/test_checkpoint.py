@@ -75,8 +75,12 @@ def test_resume_of_a_finished_run_changes_nothing(reference, tmp_path):
 MODEL_ARGS = ["--law", "hertz", "--friction", "0.5", "--rotation", "--polydispersity", "0.05"]
 
 
+@pytest.mark.slow
 def test_sigkill_then_resume_is_bit_identical_with_friction_rotation_polydispersity(tmp_path):
-    # the friction springs live with the contacts: they must be in the checkpoint
+    # the friction springs live with the contacts: they must be in the checkpoint. Slow (its own kernel variant,
+    # compiled in a subprocess: 50 s of a cold suite); the default suite holds the same guarantee in process
+    # (tests/unit/test_history.py: the springs survive get_state/set_state bit-identically) and kills the paper's
+    # model (test_sigkill_then_resume_is_bit_identical)
     ref = tmp_path / "ref"
     r = subprocess.run([*CLI, *ARGS, *MODEL_ARGS, "--out", str(ref)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr

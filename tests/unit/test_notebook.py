@@ -21,7 +21,7 @@ def result():
 def test_result_html_shows_the_main_values_and_the_changed_settings(result):
     html = result._repr_html_()
     s = result.summary
-    assert html.startswith("<div") and html.count("<tr>") == 10
+    assert html.startswith("<div") and html.count("<tr>") == 11
     assert f"{s['J']:.4g} ± {s['J_block_sem']:.2g} cells/sample" in html
     assert f"{s['sigma']:.4g}" in html and f"{s['h_cm0']:.4g} mm" in html
     assert f"ε = {s['eps_side_wall']:.4g}" in html

@@ -130,6 +130,18 @@ def mean_field(run_dirs: list[Path]):
     return stacked.mean("run")
 
 
+def unbiased_table(ds):
+    """The unbiased convection of a sweep per grid point: the seed mean of Ĵ² (``J2_u``) with its standard
+    error from the seed spread, J_u of that mean (sign(Ĵ²) sqrt|Ĵ²|, in J's units), the roll amplitude's seed
+    mean and error, and the paper's J beside them (docs/model.md, "Observables"). Average Ĵ², never J_u: the
+    mean of Ĵ² is unbiased, the mean of its square root is not."""
+    from vibrobed.runner.convection import signed_sqrt
+
+    frame = summary_table(ds, ("J", "J2_u", "roll"))
+    frame.insert(4, "J_u", [signed_sqrt(v) for v in frame["J2_u"]])
+    return frame
+
+
 def summary_table(ds, variables=("J", "sigma", "h_cm", "v0")):
     """Mean and standard error over seeds per grid point of a sweep dataset, as a pandas DataFrame.
 

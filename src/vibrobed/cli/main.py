@@ -181,6 +181,9 @@ def human_summary(s: dict, out: Path | None = None) -> str:
         f"t_c = {s['t_c']:g} cs, eps = {s['eps']:g}, wall factor {s['wall_factor']:g}, seed {s['seed']}",
         f"  J = {_fmt(s['J'])} ± {_fmt(s['J_block_sem'], '.2g')} cells/sample  ({s['flux_samples']} samples, "
         f"{s['flux_samples_per_period']} per period, {s['flux_frame']} cells)",
+        f"  unbiased: J_u = {_fmt(s.get('J_u'))} (J2_u = {_fmt(s.get('J2_u'))} ± {_fmt(s.get('J2_u_sem'), '.2g')}, "
+        f"p(no mean flow) = {_fmt(s.get('J2_u_p'), '.2g')}); roll R = {_fmt(s.get('roll'))} ± {_fmt(s.get('roll_sem'), '.2g')}"
+        f" (> 0: down at the walls)",
         f"  sigma = {_fmt(s['sigma'])} ± {_fmt(s['sigma_block_sem'], '.2g')} (CM frame {_fmt(s['sigma_cm'])}); "
         f"h_cm - h_cm0 = {_fmt(s['h_cm'] - s['h_cm0'])} mm (h_cm0 = {_fmt(s['h_cm0'])} mm); v0 = {_fmt(s['v0'])} mm/cs",
         f"  {s['steps']} steps of dt = {_fmt(s['dt'])} cs at {_fmt(s['steps_per_s'], '.3g')} steps/s "

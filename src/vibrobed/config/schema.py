@@ -106,6 +106,8 @@ class RunConfig:
     cell_size: float = _f(1.0, "flux-field cell side in units of d0", lo=0.0, lo_open=True)
     flux_samples_per_period: int = _f(1, "J sampling: Δt = T / this (1 = stroboscopic at phase 0)", lo=1)
     flux_frame: str = _f("container", "frame of the flux cells", choices=("container", "lab"))
+    flux_blocks: int = _f(9, "blocks of the measurement for the unbiased J: J2_u from this many, checked against "
+                             "twice as many (docs/model.md, Observables)", lo=2, hi=10_000)
     series_per_period: int = _f(20, "time-series samples per period", lo=1)
     displacement_periods: int = _f(10, "periods of the displacement map (Fig. 2)", lo=1)
     trajectory_every: int = _f(0, "store a trajectory frame every this many series samples (0 = none)", lo=0)

@@ -28,7 +28,8 @@ _RECORD = ("period", "h_cm0", "settled", "settle_time", "rest_positions", "block
 
 
 def _fluxes(runner) -> list[tuple[str, object]]:
-    return [("flux", runner.flux)] + [(f"block{i}", b) for i, b in enumerate(runner.block_flux)]
+    return ([("flux", runner.flux)] + [(f"block{i}", b) for i, b in enumerate(runner.block_flux)]
+            + [(f"fine{i}", b) for i, b in enumerate(runner.fine_flux)])
 
 
 def _runner_keys(runner) -> set[str]:
@@ -96,7 +97,12 @@ def read(runner, path: Path) -> None:
     runner.shake_seconds = float(d["shake_seconds"])
     runner.shake_steps = int(d["shake_steps"])
     runner.settle_seconds = float(d["settle_seconds"])
+    # a checkpoint of vibrobed 0.3.0 or earlier has no fine blocks: written during the measurement, the unbiased
+    # J's keys of the resumed run are left undefined (nan) rather than computed from part of it
+    runner.fine_missing = "fine0_n" not in d and runner.period > runner.config.transient
     for name, ff in _fluxes(runner):
+        if f"{name}_n" not in d and name.startswith("fine"):
+            continue
         n = d[f"{name}_n"]
         ff.set_state({"sum": d[f"{name}_sum"], "sum_mm": d[f"{name}_sum_mm"], "samples": n[0], "crossings": n[1]})
     runner.series = {k: list(d[f"series_{k}"]) for k in runner.series}

@@ -125,3 +125,13 @@ def detachment_ratio(h_cm: float, h_cm0: float, width: float, n: int, diameter: 
     if v0 <= 0 or t_c <= 0:
         return math.nan
     return (h_cm - h_cm0) * width / (n * diameter * v0 * t_c)
+
+
+def block_sums(blocks: list[FluxField], whole: FluxField) -> tuple[np.ndarray, np.ndarray]:
+    """The blocks' flux sums on the whole field's cell grid, (B, 2, nx, nz) [cells], and their samples (B,)."""
+    nz = whole.state()["sum"].shape[2]
+    out = np.zeros((len(blocks), 2, whole.nx, nz))
+    for i, b in enumerate(blocks):
+        s = b.state()["sum"]
+        out[i, :, :, : s.shape[2]] = s
+    return out, np.array([b.samples for b in blocks], dtype=np.float64)

@@ -44,7 +44,8 @@ from vibrobed.engines.soft.preparation import preparation_key  # noqa: F401  (0.
 from vibrobed.files import atomic_write_text
 from vibrobed.runner import checkpoint as _checkpoint
 from vibrobed.runner.checkpoint import CHECKPOINT
-from vibrobed.runner.observables import FluxField, detachment_ratio
+from vibrobed.runner.convection import J_of_blocks, estimators, jackknife
+from vibrobed.runner.observables import FluxField, block_sums, detachment_ratio
 from vibrobed.runner.results import Result, RunRecord
 
 CONFIG_FILE = "config.toml"
@@ -71,6 +72,10 @@ class Runner:
         self.n_blocks = min(N_BLOCKS, c.periods)
         self.flux = FluxField(self.width, c.cell_size * self.d0)
         self.block_flux = [FluxField(self.width, c.cell_size * self.d0) for _ in range(self.n_blocks)]
+        # the unbiased J's fine blocks: 2 × flux_blocks (merged in pairs for Ĵ², whole for the 2B check)
+        self.n_fine = min(2 * c.flux_blocks, c.periods)
+        self.fine_flux = [FluxField(self.width, c.cell_size * self.d0) for _ in range(self.n_fine)]
+        self.fine_missing = False  # resumed from a checkpoint without the fine blocks (see runner.checkpoint)
         self.period = 0  # periods completed since shaking began
         self.series: dict[str, list] = {k: [] for k in ("t", "h_cm", "kinetic_energy", "contacts", "z0")}
         self.frames: dict[str, list] = {k: [] for k in ("t", "positions", "velocities", "z0")
@@ -124,6 +129,7 @@ class Runner:
                 new = self._flux_positions()
                 self.flux.update(self.prev_flux_pos, new)
                 self.block_flux[p_meas * self.n_blocks // c.periods].update(self.prev_flux_pos, new)
+                self.fine_flux[p_meas * self.n_fine // c.periods].update(self.prev_flux_pos, new)
                 self.prev_flux_pos = new
         self.shake_seconds += time.perf_counter() - t0
         self.shake_steps += self.nper
@@ -167,11 +173,15 @@ class Runner:
         bh = per_block[:, 1] / per_block[:, 0]
         bv = np.sqrt(per_block[:, 2] / per_block[:, 0])
         sig_b = [detachment_ratio(h, self.h_cm0, self.width, c.n_grains, self.d0, v, c.contact_time) for h, v in zip(bh, bv)]
-        j_blocks = [b.J for b in self.block_flux if b.samples]
+        j_sums, j_counts = block_sums(self.block_flux, self.flux)
+        fine_sums, fine_counts = block_sums(self.fine_flux, self.flux)
+        full = j_counts > 0
         scalars = {
             "J": self.flux.J,
             "J_mm": self.flux.J_mm,
-            "J_block_sem": float(np.std(j_blocks, ddof=1) / math.sqrt(len(j_blocks))) if len(j_blocks) > 1 else math.nan,
+            # the jackknife over the blocks of J itself (not the spread of the blocks' own, more biased, J)
+            "J_block_sem": jackknife(j_sums[full] / j_counts[full, None, None, None], J_of_blocks, j_counts[full]),
+            **estimators(fine_sums, 0 * fine_counts if self.fine_missing else fine_counts),
             "sigma": detachment_ratio(h_cm, self.h_cm0, self.width, c.n_grains, self.d0, v0, c.contact_time),
             "sigma_cm": detachment_ratio(h_cm, self.h_cm0, self.width, c.n_grains, self.d0, v0_cm, c.contact_time),
             "sigma_block_sem": float(np.std(sig_b, ddof=1) / math.sqrt(n_b)) if n_b > 1 else math.nan,
@@ -191,6 +201,7 @@ class Runner:
             diagnostics=self.sim.diagnostics(), period=self.shaken.period, dt=self.sim.dt,
             steps_per_period=self.nper, steps=self.shake_steps, shake_seconds=self.shake_seconds,
             settle_seconds=self.settle_seconds, flux=self.flux, series=self.series, frames=self.frames,
+            block_sums=fine_sums, block_samples=fine_counts,
             grain_diameters=2.0 * self.sim.radii, rest_positions=self.rest_positions, map_start=self.map_start,
             map_end=self.map_end, version=__version__,
         ))

@@ -31,7 +31,8 @@ CONTACT_KEYS = ("t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor", "t_c_wal
 ENGINE_KEYS = ("events", "events_per_s", "tc_elastic_fraction", "rest_fraction")
 # keys of the summary, in print order (JSON output of ``vibrobed run``)
 SUMMARY_KEYS = (
-    "J", "J_mm", "J_block_sem", "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
+    "J", "J_mm", "J_block_sem", "J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem",
+    "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
     "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
     "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
     "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall", "dt", "steps_per_period", "steps",
@@ -82,6 +83,8 @@ class RunRecord:
     map_start: np.ndarray | None
     map_end: np.ndarray | None
     version: str
+    block_sums: np.ndarray | None = None  # the unbiased J's fine blocks: flux sums (2B, 2, nx, nz) [cells]
+    block_samples: np.ndarray | None = None  # and their samples (2B,)
 
 
 class Result:
@@ -119,6 +122,9 @@ class Result:
         s = self.summary
         rows = [
             ("convection strength J (Eq. 8)", f"{_num(s['J'])} ± {_num(s['J_block_sem'], '.2g')} cells/sample"),
+            ("unbiased convection J_u", f"{_num(s.get('J_u'))} (Ĵ² = {_num(s.get('J2_u'))} ± {_num(s.get('J2_u_sem'), '.2g')}, "
+                                        f"p = {_num(s.get('J2_u_p'), '.2g')}); roll R = {_num(s.get('roll'))} ± "
+                                        f"{_num(s.get('roll_sem'), '.2g')}"),
             ("detachment ratio σ (Eq. 10)", f"{_num(s['sigma'])} ± {_num(s['sigma_block_sem'], '.2g')} "
                                             f"(centre-of-mass frame: {_num(s['sigma_cm'])})"),
             ("centre-of-mass height h_cm", f"{_num(s['h_cm'])} ± {_num(s['h_cm_block_sem'], '.2g')} mm "
@@ -175,6 +181,7 @@ class Result:
         data = {
             "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
             "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
+            **_block_fields(record),
             "grain_diameter": (("grain",), record.grain_diameters, {"units": "mm", "long_name": "grain diameter"}),
             "rest_position": (("grain", "component"), record.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
             "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
@@ -234,6 +241,19 @@ class Result:
             raise FileNotFoundError(f"no finished result in {directory} ({RESULT_FILE} missing)")
         with xr.open_dataset(p, engine="netcdf4") as ds:
             return cls(ds.load())
+
+
+def _block_fields(record: RunRecord) -> dict:
+    """``flux_block`` (the fine blocks' mean fields) and ``flux_block_samples``, from which J2_u is recomputed."""
+    if record.block_sums is None or not np.all(record.block_samples > 0):
+        return {}
+    means = record.block_sums / record.block_samples.reshape(-1, 1, 1, 1)
+    return {
+        "flux_block": (("block", "component", "cell_x", "cell_z"), means,
+                       {"units": "cells per sample", "long_name": "flux field J~(r) of each consecutive block "
+                        "(2 x flux_blocks); J2_u merges them in pairs"}),
+        "flux_block_samples": (("block",), record.block_samples.astype(np.int64), {"long_name": "flux samples per block"}),
+    }
 
 
 def is_finished(directory: str | Path) -> bool:
