@@ -115,6 +115,8 @@ def _build_config(args):
     if getattr(args, "limit_damping", False):  # the flag overrides the file, in either spelling
         data.pop("limit_damping", None)
         data["clip_normal"] = True
+    if getattr(args, "fields", False) and not data.get("field_phases"):
+        data["field_phases"] = data.get("series_per_period", 20)
     if getattr(args, "trajectory", False) and not data.get("trajectory_every"):
         data["trajectory_every"] = 1
     return from_mapping(data) if data else RunConfig()
@@ -158,6 +160,12 @@ def cmd_run(args) -> int:
     finally:
         close()
     summary = result.summary
+    if out is not None and "field_packing" in result.dataset:
+        from vibrobed.viz.common import save
+        from vibrobed.viz.fields import plot_fields
+
+        for p in save(plot_fields(result.dataset), out / "fields"):
+            print(f"wrote {p}")
     print(human_summary(summary, out))
     if args.json:
         print(json.dumps(summary))
@@ -293,6 +301,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rotation", action="store_true", help="grains rotate (moment of inertia m d^2/8)")
     r.add_argument("--limit-damping", action="store_true",
                    help="no attractive normal force: the dashpot cannot pull (limit_damping; off in the paper's model)")
+    r.add_argument("--fields", action="store_true",
+                   help="phase-resolved fields at every series sample (field_phases = series_per_period, 20): packing, "
+                        "velocity, temperature, stress, psi6; with --out also DIR/fields.png")
     r.add_argument("--trajectory", action="store_true",
                    help="store trajectory frames in result.nc (every series sample unless --trajectory-every)")
     r.add_argument("--json", action="store_true", help="print the summary as one JSON line at the end")
@@ -324,10 +335,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     from vibrobed.cli import animate as cli_animate
     from vibrobed.cli import collide as cli_collide
+    from vibrobed.cli import ramp as cli_ramp
     from vibrobed.cli import sweep as cli_sweep
 
     cli_collide.add_parsers(sub, _number_or_text)
     cli_sweep.add_parsers(sub)
+    cli_ramp.add_parsers(sub, _number_or_text, RUN_FLAGS, _build_config)
     cli_animate.add_parsers(sub)
 
     return ap

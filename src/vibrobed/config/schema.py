@@ -106,6 +106,9 @@ class RunConfig:
     cell_size: float = _f(1.0, "flux-field cell side in units of d0", lo=0.0, lo_open=True)
     flux_samples_per_period: int = _f(1, "J sampling: Δt = T / this (1 = stroboscopic at phase 0)", lo=1)
     flux_frame: str = _f("container", "frame of the flux cells", choices=("container", "lab"))
+    field_phases: int = _f(0, "phase-resolved fields (packing fraction, velocity, temperature, stress, psi6) at this many "
+                              "phases of the period, a divisor of series_per_period (0: none; vibrobed run --fields: 20)",
+                           lo=0, hi=10**6)
     flux_blocks: int = _f(9, "blocks of the measurement for the unbiased J: J2_u from this many, checked against "
                              "twice as many (docs/model.md, Observables)", lo=2, hi=10_000)
     series_per_period: int = _f(20, "time-series samples per period", lo=1)
@@ -122,6 +125,11 @@ class RunConfig:
             raise ConfigError(
                 f"n_grains: {self.n_grains} grains do not fit in the box: at most {MAX_LAYERS} layers of "
                 f"{max_grains_in_box(self.box_width, self.diameter)} (width {self.width} d0)"
+            )
+        if self.field_phases and self.series_per_period % self.field_phases:
+            raise ConfigError(
+                f"field_phases: {self.field_phases} does not divide series_per_period = {self.series_per_period}; the "
+                f"fields are sampled where the run's chunks end, so that a run with fields is the same run as without"
             )
         if self.width / self.cell_size > MAX_FLUX_CELLS:
             raise ConfigError(

@@ -39,6 +39,7 @@ def _runner_keys(runner) -> set[str]:
         keys.update((f"{name}_sum", f"{name}_sum_mm", f"{name}_n"))
     keys.update(f"series_{k}" for k in runner.series)
     keys.update(f"frames_{k}" for k in runner.frames)
+    keys.update(("fields_sums", "fields_samples", "fields_top"))
     return keys
 
 
@@ -75,6 +76,9 @@ def write(runner, path: Path) -> None:
         v = getattr(runner, name)
         if v is not None:
             arrays[name] = v
+    if runner.fields is not None:  # the phase-resolved fields' sums and their grid's top
+        arrays.update(fields_sums=runner.fields.sums, fields_samples=runner.fields.samples,
+                      fields_top=np.float64(runner.fields.nz * runner.fields.h))
     atomic_savez(path, arrays)
 
 
@@ -111,3 +115,8 @@ def read(runner, path: Path) -> None:
         runner.frames = {k: list(d[f"frames_{k}"]) for k in runner.frames}
     for name in ("map_start", "map_end", "prev_flux_pos"):
         setattr(runner, name, d.get(name))
+    if "fields_sums" in d:
+        from vibrobed.runner.fields import PhaseFields
+
+        runner.fields = PhaseFields(runner.width, float(d["fields_top"]) - 1e-9, runner.d0, runner.field_phases)
+        runner.fields.set_state({"sums": d["fields_sums"], "samples": d["fields_samples"]})

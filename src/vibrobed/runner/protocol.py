@@ -45,6 +45,7 @@ from vibrobed.files import atomic_write_text
 from vibrobed.runner import checkpoint as _checkpoint
 from vibrobed.runner.checkpoint import CHECKPOINT
 from vibrobed.runner.convection import J_of_blocks, estimators, jackknife
+from vibrobed.runner.fields import PhaseFields
 from vibrobed.runner.observables import FluxField, block_sums, detachment_ratio
 from vibrobed.runner.results import Result, RunRecord
 
@@ -76,6 +77,8 @@ class Runner:
         self.n_fine = min(2 * c.flux_blocks, c.periods)
         self.fine_flux = [FluxField(self.width, c.cell_size * self.d0) for _ in range(self.n_fine)]
         self.fine_missing = False  # resumed from a checkpoint without the fine blocks (see runner.checkpoint)
+        self.field_phases = c.field_phases  # phase-resolved fields (0: none), made at the first sample
+        self.fields: PhaseFields | None = None
         self.period = 0  # periods completed since shaking began
         self.series: dict[str, list] = {k: [] for k in ("t", "h_cm", "kinetic_energy", "contacts", "z0")}
         self.frames: dict[str, list] = {k: [] for k in ("t", "positions", "velocities", "z0")
@@ -110,8 +113,11 @@ class Runner:
             self.map_start = self._flux_positions()
             self.prev_flux_pos = self.map_start
         t0 = time.perf_counter()
+        field_every = c.series_per_period // self.field_phases if self.field_phases else 0
         for k in range(c.series_per_period):
             stats = sim.advance(self.chunk)
+            if field_every and p_meas >= 0 and (k + 1) % field_every == 0:  # at the end of chunks: the same run
+                self._field_sample((k + 1) // field_every % self.field_phases)
             self.series["t"].append(sim.time)
             self.series["h_cm"].append(sim.mean_height())
             self.series["kinetic_energy"].append(sim.kinetic_energy())
@@ -139,6 +145,13 @@ class Runner:
                 self.map_end = sim.positions
             if (p_meas + 1) * self.n_blocks // c.periods != p_meas * self.n_blocks // c.periods:
                 self.block_sums.append(sim.accumulated())  # cumulative [samples, Σ⟨z⟩, Σ⟨v²⟩]
+
+    def _field_sample(self, phase: int) -> None:
+        if self.fields is None:
+            top = 2.0 * float(np.max(self.rest_positions[:, 1])) + 6.0 * self.d0
+            self.fields = PhaseFields(self.width, top, self.d0, self.field_phases)
+        sim = self.sim
+        self.fields.update(phase, sim.positions, sim.velocities, 2.0 * sim.radii, sim.masses)
 
     def _flux_positions(self) -> np.ndarray:
         p = self.sim.positions if self.config.flux_frame == "container" else self.sim.lab_positions()
@@ -201,7 +214,7 @@ class Runner:
             diagnostics=self.sim.diagnostics(), period=self.shaken.period, dt=self.sim.dt,
             steps_per_period=self.nper, steps=self.shake_steps, shake_seconds=self.shake_seconds,
             settle_seconds=self.settle_seconds, flux=self.flux, series=self.series, frames=self.frames,
-            block_sums=fine_sums, block_samples=fine_counts,
+            block_sums=fine_sums, block_samples=fine_counts, fields=self.fields,
             grain_diameters=2.0 * self.sim.radii, rest_positions=self.rest_positions, map_start=self.map_start,
             map_end=self.map_end, version=__version__,
         ))

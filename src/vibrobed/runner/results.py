@@ -85,6 +85,7 @@ class RunRecord:
     version: str
     block_sums: np.ndarray | None = None  # the unbiased J's fine blocks: flux sums (2B, 2, nx, nz) [cells]
     block_samples: np.ndarray | None = None  # and their samples (2B,)
+    fields: Any = None  # the PhaseFields of the measurement (config field_phases > 0), or None
 
 
 class Result:
@@ -182,6 +183,7 @@ class Result:
             "flux": (("component", "cell_x", "cell_z"), field, {"units": "cells per sample", "long_name": "flux field J~(r), Eq. 7"}),
             "flux_mm": (("component", "cell_x", "cell_z"), field_mm, {"units": "mm per sample"}),
             **_block_fields(record),
+            **_phase_fields(record),
             "grain_diameter": (("grain",), record.grain_diameters, {"units": "mm", "long_name": "grain diameter"}),
             "rest_position": (("grain", "component"), record.rest_positions, {"units": "mm", "long_name": "settled bed, container frame"}),
             "series_h_cm": (("sample",), np.array(ser["h_cm"]), {"units": "mm", "long_name": "centre-of-mass height above the bottom"}),
@@ -199,6 +201,11 @@ class Result:
         coords = {
             "component": ["x", "z"], "cell_x": fx, "cell_z": fz, "sample_time": (("sample",), np.array(ser["t"]), {"units": "cs"}),
         }
+        if record.fields is not None:
+            pf = record.fields
+            coords.update(phase=(("phase",), np.arange(pf.phases) / pf.phases, {"long_name": "phase of the period (0: z0 = 0, rising)"}),
+                          field_x=(("field_x",), pf.x, {"units": "mm"}), field_z=(("field_z",), pf.z, {"units": "mm"}),
+                          stress_component=["xx", "xz", "zz"])
         if record.frames["t"]:
             fr = record.frames
             data["traj_position"] = (("frame", "grain", "component"), np.array(fr["positions"]), {"units": "mm", "long_name": "container frame"})
@@ -253,6 +260,25 @@ def _block_fields(record: RunRecord) -> dict:
                        {"units": "cells per sample", "long_name": "flux field J~(r) of each consecutive block "
                         "(2 x flux_blocks); J2_u merges them in pairs"}),
         "flux_block_samples": (("block",), record.block_samples.astype(np.int64), {"long_name": "flux samples per block"}),
+    }
+
+
+def _phase_fields(record: RunRecord) -> dict:
+    """The phase-resolved fields (docs/model.md, "Phase-resolved fields"), dims (phase, z, x)."""
+    pf = record.fields
+    if pf is None:
+        return {}
+    f = pf.fields()
+    zx = ("phase", "field_z", "field_x")
+    return {
+        "field_packing": (zx, f["packing"], {"units": "1", "long_name": "packing fraction (area of grains per area)"}),
+        "field_velocity": (("phase", "component", "field_z", "field_x"), f["velocity"],
+                           {"units": "mm/cs", "long_name": "mean velocity u (mass-weighted), container frame"}),
+        "field_temperature": (zx, f["temperature"], {"units": "mm2/cs2", "long_name": "granular temperature <|v - u|^2>/2"}),
+        "field_stress": (("phase", "stress_component", "field_z", "field_x"), f["stress"],
+                         {"units": "m0/cs2", "long_name": "kinetic stress sum m (v - u)(v - u) G (xx, xz, zz)"}),
+        "field_psi6": (zx, f["psi6"], {"units": "1", "long_name": "hexatic order |psi6| (freud), coarse-grained"}),
+        "field_samples": (("phase",), pf.samples, {"long_name": "samples per phase"}),
     }
 
 

@@ -33,6 +33,7 @@ from vibrobed.analysis.curves import log_crossing
 from vibrobed.analysis.mobility import mobile_fractions, run_mobile_fractions
 from vibrobed.analysis.stats import seed_stats, stat_of
 from vibrobed.analysis.sweeps import SweepData, load, mean_field
+from vibrobed.runner.convection import roll_amplitude
 from vibrobed.viz.common import (
     OTHER_MARKERS,
     ax_or_new,
@@ -203,7 +204,9 @@ def flux_field(field, ax=None, *, cell_size: float, width: float, magnify: float
                label: str = "", top: float | None = None):
     """The field J̃(r) [cells/sample] as arrows centred on the cell centres, drawn ``magnify`` times longer.
 
-    An arrow is ``magnify`` × J̃ cells long (the paper's ×4); the key shows ``ref`` cells/sample.
+    An arrow is ``magnify`` × J̃ cells long (the paper's ×4); the key shows ``ref`` cells/sample. The title
+    gives J of the drawn field and its roll amplitude R (:func:`vibrobed.runner.convection.roll_amplitude`;
+    R > 0: grains fall at the side walls and rise in the centre).
     ``top``: upper edge of the cell grid drawn [mm].
     """
     ax = ax_or_new(ax, (5, 5))
@@ -229,7 +232,9 @@ def flux_field(field, ax=None, *, cell_size: float, width: float, magnify: float
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("z [mm] (container frame)")
     J = float(np.sqrt(np.sum(u**2 + w**2)))
-    ax.set_title(f"{label}\nJ of the mean field = {J:.3g} cells/sample", fontsize=8.5, loc="left")
+    R = roll_amplitude(np.stack([u, w]))
+    ax.set_title(f"{label}\nJ of the mean field = {J:.3g} cells/sample; roll R = {R:.3g} "
+                 f"({'down' if R > 0 else 'up'} at the side walls)", fontsize=8.5, loc="left")
     return ax
 
 
