@@ -132,7 +132,7 @@ def mean_field(run_dirs: list[Path]):
 
 def unbiased_table(ds):
     """The unbiased convection of a sweep per grid point: the seed mean of Ĵ² (``J2_u``) with its standard
-    error from the seed spread, J_u of that mean (sign(Ĵ²) sqrt|Ĵ²|, in J's units), the roll amplitude's seed
+    error from the seed spread, J_u of that mean (sign(Ĵ²) sqrt(‖Ĵ²‖), in J's units), the roll amplitude's seed
     mean and error, and the paper's J beside them (docs/model.md, "Observables"). Average Ĵ², never J_u: the
     mean of Ĵ² is unbiased, the mean of its square root is not."""
     from vibrobed.runner.convection import signed_sqrt

@@ -1,17 +1,17 @@
 """Convection without a noise floor: the unbiased Ĵ², its null test and error, and the roll amplitude.
 
-The paper's J = sqrt(Σ_r |J̃(r)|²) is the norm of a time average: random cell crossings that
-carry no mean flow still leave J̃(r) ≠ 0, so E[J²] = |μ|² + Σ_r Var J̃(r), a positive floor that
+The paper's J = sqrt(Σ_r ‖J̃(r)‖²) is the norm of a time average: random cell crossings that
+carry no mean flow still leave J̃(r) ≠ 0, so E[J²] = ‖μ‖² + Σ_r Var J̃(r), a positive floor that
 falls only as T^(−1/2) with the number of samples T and rises with the grains' mobility.
 
 Cut the measuring window into B consecutive blocks with mean fields m_b(r). The products of
 two different blocks have no noise term when the blocks are longer than the field's
 correlation time, so
 
-    Ĵ² = Σ_{b≠c} Σ_r m_b(r)·m_c(r) / (B(B − 1)) = (B² |m̄|² − Σ_b |m_b|²) / (B(B − 1)),
+    Ĵ² = Σ_{b≠c} Σ_r m_b(r)·m_c(r) / (B(B − 1)) = (B² ‖m̄‖² − Σ_b ‖m_b‖²) / (B(B − 1)),
 
-m̄ the mean of the block fields, has E[Ĵ²] = |μ|². It can be negative: average Ĵ² over seeds
-(not J_u), take its error from the seed spread, and show J_u = sign(Ĵ²) sqrt(|Ĵ²|) in J's units.
+m̄ the mean of the block fields, has E[Ĵ²] = ‖μ‖². It can be negative: average Ĵ² over seeds
+(not J_u), take its error from the seed spread, and show J_u = sign(Ĵ²) sqrt(‖Ĵ²‖) in J's units.
 
 * :func:`sign_flip_p`: under "no mean flow" each block's field is symmetric in distribution, so
   flipping the signs of whole blocks gives Ĵ²'s null distribution (all 2^B patterns, exact);
@@ -48,7 +48,7 @@ def unbiased_J2(blocks: np.ndarray) -> float:
 
 
 def signed_sqrt(x: float) -> float:
-    """sign(x) sqrt(|x|): J_u from Ĵ² (nan stays nan)."""
+    """sign(x) sqrt(‖x‖): J_u from Ĵ² (nan stays nan)."""
     return math.copysign(math.sqrt(abs(x)), x) if math.isfinite(x) else math.nan
 
 

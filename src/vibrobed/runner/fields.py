@@ -4,16 +4,16 @@ At P phases of the period (``field_phases``, a divisor of ``series_per_period``;
 20, one per series sample), averaged over the measured periods, the grains are coarse-grained onto a grid in the container frame with a Gaussian kernel
 (Goldhirsch, Granular Matter 12, 239, 2010; Weinhart et al., Granular Matter 14, 289, 2012)::
 
-    G(r) = exp(−|r|²/2w²) / (2π w²),    w = d0/2 (full width at half maximum 1.18 d0)
+    G(r) = exp(−‖r‖²/2w²) / (2π w²),    w = d0/2 (full width at half maximum 1.18 d0)
 
 on square cells of side d0/2. Per phase the sums over grains i of G(r − r_i) times a_i (area), m_i, m_i v_i,
-m_i v_i v_i and |ψ6,i| are accumulated, and at the end
+m_i v_i v_i and ‖ψ6,i‖ are accumulated, and at the end
 
 * packing fraction φ = ⟨Σ a_i G⟩, the area of grains per unit area;
 * mean velocity u = ⟨Σ m_i v_i G⟩ / ⟨Σ m_i G⟩ (mass-weighted, the Favre average over periods);
-* granular temperature T = ⟨|v − u|²⟩/2 = (⟨Σ m_i |v_i|² G⟩ / ⟨Σ m_i G⟩ − |u|²)/2 [mm²/cs²];
+* granular temperature T = ⟨‖v − u‖²⟩/2 = (⟨Σ m_i ‖v_i‖² G⟩ / ⟨Σ m_i G⟩ − ‖u‖²)/2 [mm²/cs²];
 * kinetic stress σ_ab = ⟨Σ m_i v_a v_b G⟩ − ρ u_a u_b [m0/cs²] (ρ = ⟨Σ m_i G⟩, per mm² of the plane);
-* hexatic order ψ6 = ⟨Σ |ψ6,i| G⟩ / ⟨Σ G⟩, with ψ6,i of each grain's neighbours within 1.2 d0 computed by
+* hexatic order ψ6 = ⟨Σ ‖ψ6,i‖ G⟩ / ⟨Σ G⟩, with ψ6,i of each grain's neighbours within 1.2 d0 computed by
   freud (``freud.order.Hexatic``).
 
 Walls: the kernel is reflected at the side walls and at the bottom (each grain has its mirror images across
@@ -44,7 +44,7 @@ def _kernel_1d(centres: np.ndarray, q: np.ndarray, w: float, walls: tuple[float,
 
 
 def hexatic(positions: np.ndarray, diameter: float) -> np.ndarray:
-    """|ψ6| of each grain over its neighbours within 1.2 d0 (freud), 0 for a grain without neighbours."""
+    """‖ψ6‖ of each grain over its neighbours within 1.2 d0 (freud), 0 for a grain without neighbours."""
     import freud
 
     p = np.asarray(positions, dtype=np.float64)

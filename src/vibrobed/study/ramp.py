@@ -7,7 +7,7 @@ run (stroboscopic samples at phase 0, container cells) in two blocks, each after
 period (:func:`ramp_one`), and reduced to the paper's J, the unbiased Ĵ² (the product of the two
 blocks' fields) and J_u, and the roll amplitude R (:mod:`vibrobed.runner.convection`), beside
 h_cm, v0 and σ. Between steps ω changes at phase 0 (z0 = 0): the box keeps its position and
-its velocity jumps from A0 ω to A0 ω', a kick of A0 |ω' − ω| (0.07 mm/cs for a step of 0.1 in α at
+its velocity jumps from A0 ω to A0 ω', a kick of A0 ‖ω' − ω‖ (0.07 mm/cs for a step of 0.1 in α at
 α = 2, A0 = 1.1 mm), small against the grains' velocities.
 
 Seeds run in parallel on a local process pool or a Dask cluster (:func:`vibrobed.study.sweep.executor_for`);

@@ -120,7 +120,7 @@ def critical_dt(integrator: str, k: float, c: float) -> float:
 class Mode:
     """One contact's oscillator: partner kind, motion, k [cs⁻²], c [cs⁻¹] per unit reduced mass.
 
-    ``capped``: Coulomb friction bounds the force (|F_t| ≤ μ |F_n|), so beyond the bound the slip
+    ``capped``: Coulomb friction bounds the force (‖F_t‖ ≤ μ ‖F_n‖), so beyond the bound the slip
     chatters inside the friction cone instead of growing: inaccurate, not a blow-up (a warning)."""
 
     partner: str
