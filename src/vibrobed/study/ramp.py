@@ -89,7 +89,9 @@ def ramp_one(config: RunConfig, alphas: Sequence[float], periods_per_step: int, 
                 flux.update(pos, new)
                 parts[b].update(pos, new)
                 pos = new
-        sim.advance(nper * (periods_per_step - blocks * (length + 1)))  # the rest of the step, if any
+        rest = periods_per_step - blocks * (length + 1)
+        if rest:
+            sim.advance(nper * rest)  # the rest of the step
         av = sim.averages()
         sums, counts = block_sums(parts, flux)
         j2 = unbiased_J2(sums / counts[:, None, None, None])
