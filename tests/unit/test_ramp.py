@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from vibrobed.analysis.hysteresis import first_rise, hysteresis
+from vibrobed.analysis.hysteresis import hysteresis
+from vibrobed.analysis.onsets import crossing
 from vibrobed.study.ramp import ramp_alphas
 
 
@@ -18,10 +19,10 @@ def test_the_ramp_goes_up_and_back_down():
         ramp_alphas(2.0, 1.0, 0.1)
 
 
-def test_first_rise_interpolates_and_says_when_there_is_none():
+def test_a_crossing_without_baseline_interpolates_and_says_when_there_is_none():
     alphas = np.array([1.0, 1.2, 1.4, 1.6])
     rows = np.array([[0.0, 0.0, 1.0, 2.0], [0.0, 0.0, 0.0, 0.0], [3.0, 3.0, 3.0, 3.0]])
-    r = first_rise(alphas, rows, 0.5)
+    r = crossing(alphas, rows, np.full(3, 0.5), skip_baseline=False)
     assert r[0] == pytest.approx(1.3) and r[1] == np.inf and r[2] == 1.0
 
 

@@ -18,25 +18,11 @@ import math
 
 import numpy as np
 
+from vibrobed.analysis.onsets import crossing
 from vibrobed.runner.convection import signed_sqrt
 
 N_BOOT = 2000
 BOOT_SEED = 20261217
-
-
-def first_rise(alphas: np.ndarray, rows: np.ndarray, threshold: float) -> np.ndarray:
-    """Per row of ``rows`` (resamples × steps, α increasing), the α where it first exceeds ``threshold``,
-    interpolated linearly from the step before; ``alphas[0]`` if the first step already does; inf if none."""
-    above = rows > threshold
-    any_above = above.any(axis=1)
-    first = np.argmax(above, axis=1)
-    prev = np.maximum(first - 1, 0)
-    r = np.arange(rows.shape[0])
-    y0, y1 = rows[r, prev], rows[r, first]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        f = np.where(y1 > y0, (threshold - y0) / (y1 - y0), 1.0)
-    a = alphas[prev] + np.clip(f, 0.0, 1.0) * (alphas[first] - alphas[prev])
-    return np.where(any_above, a, np.inf)
 
 
 def hysteresis(ds, rise: float = 0.05, n_boot: int = N_BOOT, seed: int = BOOT_SEED) -> dict:
@@ -77,7 +63,9 @@ def _onsets(ds, var: str, transform, rise: float, n_boot: int, seed: int) -> dic
 
     def onsets(means: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         v = ju(means)
-        return first_rise(alphas[up], v[:, up], threshold), first_rise(alphas[down], v[:, down], threshold)
+        th = np.full(v.shape[0], threshold)
+        return (crossing(alphas[up], v[:, up], th, skip_baseline=False),
+                crossing(alphas[down], v[:, down], th, skip_baseline=False))
 
     u, d = onsets(j2.mean(axis=0)[None, :])
     idx = np.random.default_rng(seed).integers(0, n, size=(n_boot, n))

@@ -54,11 +54,14 @@ class Onset:
         return f"{lo}, {hi}"
 
 
-def crossing(alphas: np.ndarray, means: np.ndarray, threshold: np.ndarray) -> np.ndarray:
+def crossing(alphas: np.ndarray, means: np.ndarray, threshold: np.ndarray, skip_baseline: bool = True) -> np.ndarray:
     """First upward crossing of ``threshold`` by each row of ``means`` (rows: resamples), interpolated
-    linearly in α; inf where a row never crosses. ``means`` (B, nα), ``threshold`` (B,)."""
+    linearly in α; inf where a row never crosses. ``means`` (B, nα), ``threshold`` (B,). With
+    ``skip_baseline`` the first column is the baseline and never an onset; without, a row already above
+    at the first α crosses there (``alphas[0]``)."""
     above = means > threshold[:, None]
-    above[:, 0] = False  # the baseline itself is not an onset
+    if skip_baseline:
+        above[:, 0] = False  # the baseline itself is not an onset
     any_above = above.any(axis=1)
     first = np.argmax(above, axis=1)
     prev = np.maximum(first - 1, 0)
