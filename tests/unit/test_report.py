@@ -11,33 +11,43 @@ import xarray as xr
 
 from vibrobed.analysis.stats import Stat, spearman
 from vibrobed.reproduction import beyond, claims, pipeline, render, rules
-from vibrobed.reproduction.rules import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, VERDICTS
+from vibrobed.reproduction.rules import AMBIGUOUS, INTERMEDIATE, NOT_REPRODUCED, REPRODUCED, VERDICTS
 
 SEEDS = [0, 1, 2]
 FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
 FIG1_ALPHA = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0]
 FIG4_TC = [0.00316, 0.00562, 0.01, 0.0178, 0.0316, 0.0562, 0.1, 0.178, 0.316]
+FLOOR = 0.05  # the paper's J of a bed without mean flow, in the synthetic sweeps
 
 
-def _seeds(mean: np.ndarray, spread: float, rng) -> np.ndarray:
-    """Three seeds around ``mean`` (last axis = seed) with standard deviation ``spread``."""
-    return mean[..., None] + spread * rng.standard_normal(mean.shape + (len(SEEDS),))
+def _seeds(mean: np.ndarray, spread: float, rng, seeds=SEEDS) -> np.ndarray:
+    """Seeds around ``mean`` (last axis = seed) with standard deviation ``spread``."""
+    return mean[..., None] + spread * rng.standard_normal(mean.shape + (len(seeds),))
 
 
-def fig1_ds(J_of, spread=0.05, seed=0):
-    """A synthetic Fig. 1 sweep: J_of(t_c, α) -> mean J."""
+def _both(mean: np.ndarray, spread: float, rng) -> tuple[np.ndarray, np.ndarray]:
+    """Per seed (Ĵ², J) of beds with mean flow ``mean``: Ĵ² scatters around mean² (unbiased); the paper's J
+    around sqrt(mean² + FLOOR²), its floor added."""
+    j2 = _seeds(mean**2, spread, rng)
+    return j2, np.sqrt(np.maximum(j2, 0.0) + FLOOR**2)
+
+
+def fig1_ds(J_of, spread=0.001, seed=0):
+    """A synthetic Fig. 1 sweep: J_of(t_c, α) -> the mean flow's J (J2_u scatters by ``spread`` around its square)."""
     rng = np.random.default_rng(seed)
     mean = np.array([[J_of(tc, a) for a in FIG1_ALPHA] for tc in FIG1_TC])
-    J = _seeds(mean, spread, rng)
-    return xr.Dataset({"J": (("contact_time", "alpha", "seed"), J)},
+    j2, J = _both(mean, spread, rng)
+    dims = ("contact_time", "alpha", "seed")
+    return xr.Dataset({"J2_u": (dims, j2), "J": (dims, J)},
                       coords={"contact_time": FIG1_TC, "alpha": FIG1_ALPHA, "seed": SEEDS})
 
 
 def fig4_ds(J_of, sigma_of, spread=0.05, seed=0):
     rng = np.random.default_rng(seed)
-    J = _seeds(np.array([J_of(t) for t in FIG4_TC]), spread, rng)
+    j2, J = _both(np.array([J_of(t) for t in FIG4_TC]), spread, rng)
     s = _seeds(np.array([sigma_of(t) for t in FIG4_TC]), spread, rng)
-    return xr.Dataset({"J": (("contact_time", "seed"), J), "sigma": (("contact_time", "seed"), s)},
+    dims = ("contact_time", "seed")
+    return xr.Dataset({"J2_u": (dims, j2), "J": (dims, J), "sigma": (dims, s)},
                       coords={"contact_time": FIG4_TC, "seed": SEEDS})
 
 
@@ -58,6 +68,9 @@ def test_greater_and_combine():
     assert rules.combine([REPRODUCED, REPRODUCED]) == REPRODUCED
     assert rules.combine([REPRODUCED, AMBIGUOUS]) == AMBIGUOUS
     assert rules.combine([AMBIGUOUS, NOT_REPRODUCED, REPRODUCED]) == NOT_REPRODUCED
+    assert rules.combine([REPRODUCED, INTERMEDIATE]) == INTERMEDIATE
+    assert rules.combine([INTERMEDIATE, AMBIGUOUS]) == AMBIGUOUS
+    assert rules.combine([INTERMEDIATE, NOT_REPRODUCED]) == NOT_REPRODUCED
     assert rules.combine([]) == AMBIGUOUS
     assert spearman([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)
     assert spearman([1, 2, 3], [3, 2, 1]) == pytest.approx(-1.0)
@@ -71,20 +84,33 @@ def test_claim1_rise_and_fall():
 
 
 def test_claim1_flat_is_not_reproduced_and_no_fall_is_ambiguous():
-    assert claims.claim1(fig1_ds(lambda tc, a: 1.0)).verdict != REPRODUCED
-    falling = claims.claim1(fig1_ds(lambda tc, a: 4.0 - a))  # largest at the smallest α
+    assert claims.claim1(fig1_ds(lambda tc, a: 1.0, spread=0.05)).verdict != REPRODUCED
+    falling = claims.claim1(fig1_ds(lambda tc, a: 4.5 - a))  # largest at the smallest α
     assert falling.verdict == NOT_REPRODUCED and falling.parts["(a) rise with α"] == NOT_REPRODUCED
     rising = claims.claim1(fig1_ds(lambda tc, a: a))  # rises, never dilutes within the grid
     assert rising.parts["(a) rise with α"] == REPRODUCED
     assert rising.parts["(b) fall at large α"] == AMBIGUOUS and rising.verdict == AMBIGUOUS
 
 
+def test_claims_judge_the_unbiased_J2_not_the_floor_of_J():
+    # no mean flow except a weak one at α ≥ 2: the paper's J carries its floor at every α, Ĵ² does not
+    ds = fig1_ds(lambda tc, a: 0.3 if a >= 2 else 0.0, spread=1e-6)
+    v = claims.claim2(ds)
+    # the threshold (0.05 × 0.3)² is crossed on the straight line from Ĵ² = 0 at α = 1.5 to 0.09 at α = 2
+    assert v.data["var"] == "J2_u" and v.data["threshold"] == pytest.approx(0.015**2, rel=1e-3)
+    assert v.data["onsets"][0.141].value == pytest.approx(1.5 + 0.5 * 0.015**2 / 0.09, abs=1e-3)
+    old = ds.drop_vars("J2_u")  # a sweep of vibrobed 0.2: judged on J
+    assert claims.claim2(old).data["var"] == "J" and any("paper's J" in n for n in claims.claim2(old).notes)
+
+
 # -- claim 2 ---------------------------------------------------------------------------------
 def test_claim2_onsets_like_the_paper():
     v = claims.claim2(fig1_ds(paperlike_J))
     assert v.verdict == REPRODUCED
-    assert v.data["onsets"][0.141] == 1.0 and v.data["onsets"][0.1] == 1.25
-    assert v.data["onsets"][0.00316] == 3.0  # first grid point clearly above baseline and the minimum rise
+    # threshold J_th = 0.05 × max J_u = 0.05, so Ĵ² = 0.0025, crossed just above the last α with no flow
+    assert v.data["threshold"] == pytest.approx(0.0025, rel=0.01)
+    assert 0.75 < v.data["onsets"][0.141].value < 0.8 and 1.0 < v.data["onsets"][0.1].value < 1.05
+    assert 2.5 < v.data["onsets"][0.00316].value < 2.55
 
 
 def test_claim2_late_onset_for_large_tc_or_early_for_small_is_not_reproduced():
@@ -95,36 +121,64 @@ def test_claim2_late_onset_for_large_tc_or_early_for_small_is_not_reproduced():
     assert early.parts["smallest t_c = 0.00316"] == NOT_REPRODUCED and early.verdict == NOT_REPRODUCED
 
 
+def test_claim2_an_onset_measured_inside_the_grey_band_is_intermediate():
+    def J(tc, a):  # large t_c start at α ≈ 1.27, between "near 1" (≤ 1.25) and "late" (> 1.5)
+        return min(1.0, max(0.0, (a - 1.4) / 0.5)) if tc >= 0.1 else paperlike_J(tc, a)
+
+    v = claims.claim2(fig1_ds(J, spread=1e-5))
+    assert v.parts["large t_c = 0.141"] == INTERMEDIATE and v.parts["smallest t_c = 0.00316"] == REPRODUCED
+    assert v.verdict == INTERMEDIATE
+
+
+def test_claim2_bands_on_the_onset_intervals():
+    from vibrobed.analysis.onsets import Onset
+
+    def band(lo, hi, large=True):
+        return claims._band(Onset(0.5 * (lo + hi), lo, hi, 12, 0.0), *((1.25, 1.5) if large else (1.5, 2.0)), large, 6.0)
+
+    assert band(1.1, 1.2) == REPRODUCED and band(1.3, 1.45) == INTERMEDIATE and band(1.55, 1.7) == NOT_REPRODUCED
+    assert band(1.2, 1.3) == AMBIGUOUS and band(1.4, 1.6) == AMBIGUOUS  # across an edge: more seeds could decide
+    assert band(2.1, math.inf, False) == REPRODUCED and band(1.6, 1.9, False) == INTERMEDIATE
+    assert band(1.0, 1.4, False) == NOT_REPRODUCED and band(1.9, 2.2, False) == AMBIGUOUS
+    no_onset = Onset(None, math.inf, math.inf, 12, 1.0)
+    assert claims._band(no_onset, 1.25, 1.5, True, 6.0) == NOT_REPRODUCED
+    assert claims._band(no_onset, 1.5, 2.0, False, 6.0) == REPRODUCED
+    assert claims._band(no_onset, 1.5, 2.0, False, 1.8) == AMBIGUOUS  # a grid that stops below 2 cannot tell
+
+
 def test_claim2_negligible_flux_is_not_an_onset():
-    # the smallest t_c rises at α = 1 significantly (tiny spread) but by 2 % of the largest J: no onset
+    # the smallest t_c flows at α ≥ 1 with J_u = 0.02, below the threshold 0.05: no onset
     def J(tc, a):
         return paperlike_J(tc, a) if tc != 0.00316 else (0.02 if a >= 1 else 0.0)
 
-    v = claims.claim2(fig1_ds(J, spread=1e-4))
-    assert v.data["onsets"][0.00316] is None and v.parts["smallest t_c = 0.00316"] == REPRODUCED
+    v = claims.claim2(fig1_ds(J, spread=1e-5))
+    assert v.data["onsets"][0.00316].value is None and v.parts["smallest t_c = 0.00316"] == REPRODUCED
 
 
 # -- claim 3 ---------------------------------------------------------------------------------
 def test_claim3_J_falls_with_tc():
-    v = claims.claim3(fig4_ds(lambda t: 2 + math.log10(t), lambda t: 1.0))
+    v = claims.claim3(fig4_ds(lambda t: 3 + math.log10(t), lambda t: 1.0))
     assert v.verdict == REPRODUCED and v.data["rho"] > 0.9
 
 
 def test_claim3_J_rising_as_tc_falls_or_flat():
-    v = claims.claim3(fig4_ds(lambda t: -math.log10(t), lambda t: 1.0))
+    v = claims.claim3(fig4_ds(lambda t: 1 - math.log10(t), lambda t: 1.0))
     assert v.verdict == NOT_REPRODUCED
     flat = claims.claim3(fig4_ds(lambda t: 1.0, lambda t: 1.0, spread=0.3))
     assert flat.verdict != REPRODUCED
 
 
 # -- claim 4 ---------------------------------------------------------------------------------
-def fractions(values: dict[float, dict[str, float]], spread=0.02, seed=0):
+SEEDS12 = list(range(12))
+
+
+def fractions(values: dict[float, dict[str, float]], spread=0.02, seed=0, seeds=SEEDS12):
     rng = np.random.default_rng(seed)
     tcs = sorted(values, reverse=True)
     keys = ("all", "lower", "upper", "top", "below_top")
-    data = {k: (("contact_time", "seed"), np.clip(_seeds(np.array([values[t][k] for t in tcs]), spread, rng), 0, 1))
-            for k in keys}
-    return xr.Dataset(data, coords={"contact_time": tcs, "seed": SEEDS})
+    data = {k: (("contact_time", "seed"),
+                np.clip(_seeds(np.array([values[t][k] for t in tcs]), spread, rng, seeds), 0, 1)) for k in keys}
+    return xr.Dataset(data, coords={"contact_time": tcs, "seed": seeds})
 
 
 def _fr(lower, upper, top, below_top):
@@ -135,6 +189,7 @@ def test_claim4_whole_volume_upper_half_top_layer():
     v = claims.claim4(fractions({0.222: _fr(0.6, 0.9, 1.0, 0.7), 0.1: _fr(0.05, 0.7, 0.95, 0.3),
                                  0.01: _fr(0.0, 0.15, 0.6, 0.02)}))
     assert v.verdict == REPRODUCED and len(v.parts) == 5
+    assert v.data["counts"][0.1]["lower"] == {"convects": 0, "partly": 0, "still": 12}
 
 
 def test_claim4_all_still_or_all_moving_is_not_reproduced():
@@ -142,6 +197,23 @@ def test_claim4_all_still_or_all_moving_is_not_reproduced():
     assert still.verdict == NOT_REPRODUCED and still.parts["t_c = 0.222: lower half convects"] == NOT_REPRODUCED
     moving = claims.claim4(fractions({t: _fr(0.8, 0.9, 1.0, 0.85) for t in (0.222, 0.1, 0.01)}))
     assert moving.verdict == NOT_REPRODUCED and moving.parts["t_c = 0.01: still below the top layer"] == NOT_REPRODUCED
+
+
+def test_claim4_counts_seeds_and_a_split_bed_stays_open():
+    from vibrobed.reproduction import regions
+
+    assert regions.share_verdict(12, 12)[0] == REPRODUCED and regions.share_verdict(0, 12)[0] == NOT_REPRODUCED
+    assert regions.share_verdict(6, 12)[0] == AMBIGUOUS  # two populations of seeds: more seeds could tell
+    assert regions.share_verdict(3, 3)[0] == AMBIGUOUS  # 3 of 3: the 90 % interval reaches down to 0.37
+    lo, hi = regions.share_verdict(9, 12)[1]
+    from scipy.stats import beta  # Clopper–Pearson: beta quantiles
+
+    assert lo == pytest.approx(beta.ppf(0.05, 9, 4)) and hi == pytest.approx(beta.ppf(0.95, 10, 3))
+    split = fractions({0.222: _fr(0.6, 0.9, 1.0, 0.7), 0.1: _fr(0.05, 0.7, 0.95, 0.3), 0.01: _fr(0.0, 0.15, 0.6, 0.02)})
+    split["lower"].loc[{"contact_time": 0.1, "seed": SEEDS12[:6]}] = 0.6  # half the seeds' lower halves flow
+    v = claims.claim4(split)
+    assert v.data["counts"][0.1]["lower"] == {"convects": 6, "partly": 0, "still": 6}
+    assert v.parts["t_c = 0.1: lower half still"] == AMBIGUOUS and v.verdict == AMBIGUOUS
 
 
 # -- claim 5 ---------------------------------------------------------------------------------
@@ -158,18 +230,31 @@ def test_claim5_sigma_crosses_one_where_J_jumps():
 
 def test_claim5_far_apart_or_small_sigma_is_not_reproduced():
     far = claims.claim5(fig4_ds(lambda t: _step(t, 0.15), lambda t: 0.006 / t))  # σ = 1 at 0.006, J jumps at 0.15
-    assert far.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED and far.verdict == NOT_REPRODUCED
+    assert far.parts["σ = 1 where J_u rises sharply"] == NOT_REPRODUCED and far.verdict == NOT_REPRODUCED
     small = claims.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 0.005 / t))  # σ(0.00316) ≈ 1.6 < 3
     assert small.parts["σ(t_c = 0.00316) > 3"] == NOT_REPRODUCED
     never = claims.claim5(fig4_ds(lambda t: _step(t, 0.04), lambda t: 5.0))  # σ never drops below 1
-    assert never.parts["σ = 1 where J rises sharply"] == NOT_REPRODUCED
+    assert never.parts["σ = 1 where J_u rises sharply"] == NOT_REPRODUCED
+
+
+def test_claim5_reports_the_rise_out_of_the_floor_beside_the_steepest_slope():
+    # no flow below 0.01 cs, a slow rise from 0.01 to 0.0316 cs, a jump between 0.0316 and 0.0562 cs
+    def J(t):
+        return 0.0 if t < 0.009 else 0.3 if t < 0.04 else 2.0
+
+    v = claims.claim5(fig4_ds(J, lambda t: 0.04 / t, spread=0.001))
+    assert v.data["t_J"] == pytest.approx(math.sqrt(0.0316 * 0.0562), rel=1e-6)
+    assert v.data["t_E"] == pytest.approx(math.sqrt(0.00562 * 0.01), rel=1e-6)  # emerges between 0.00562 and 0.01
+    assert any(n.startswith("rise out of the floor (not judged)") for n in v.notes)
 
 
 # -- claim 6 ---------------------------------------------------------------------------------
 def walls_ds(J20, J1, spread=0.05, seed=0):
     rng = np.random.default_rng(seed)
     mean = np.array([J20, J1])  # (wall_factor, contact_time)
-    return xr.Dataset({"J": (("wall_factor", "contact_time", "seed"), _seeds(mean, spread, rng))},
+    j2 = _seeds(mean**2, spread, rng)
+    dims = ("wall_factor", "contact_time", "seed")
+    return xr.Dataset({"J2_u": (dims, j2), "J": (dims, np.sqrt(np.maximum(j2, 0) + FLOOR**2))},
                       coords={"wall_factor": [20.0, 1.0], "contact_time": [0.222, 0.1], "seed": SEEDS})
 
 
@@ -219,10 +304,15 @@ def test_report_states_run_time_machine_and_parameters(tiny_report):
     assert "wall time of the whole reproduction" in md and meta["machine"]["platform"] in md
     assert "Parameters: tiny (test)" in md and "n_grains = 20" in md
     # the mean ± s.e. in the claim 3 table are those of the fig4 sweep
+    from vibrobed.analysis.stats import stat_of
+    from vibrobed.reproduction.verdict import ju_text
     from vibrobed.study.sweep import load_sweep
 
-    J = load_sweep(out / "fig4")["J"].sel(contact_time=0.222).values
-    assert f"| 0.222 | {J.mean():.3g} ± {J.std(ddof=1) / math.sqrt(3):.2g} | 3 |" in md
+    fig4 = load_sweep(out / "fig4").sel(contact_time=0.222)
+    J = fig4["J"].values
+    # J_u of the seed mean of Ĵ², then the paper's J beside it
+    row = f"| 0.222 | {ju_text(stat_of(fig4['J2_u'].values))} | {J.mean():.3g} ± {J.std(ddof=1) / math.sqrt(3):.2g} | 3 |"
+    assert row in md
 
 
 def test_reproduce_again_recomputes_nothing(tiny_report):

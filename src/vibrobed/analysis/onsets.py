@@ -1,6 +1,7 @@
 """Onsets of convection α_c(t_c) with uncertainty: a bootstrap over seeds (docs/report.md, "Settling the claims").
 
-The rule, fixed before any data:
+The rule, fixed before any data (the report's claim 2 uses its absolute form on the unbiased Ĵ²,
+``absolute=True``: the threshold is a fixed number, with no baseline, since Ĵ² has no noise floor):
 
 * The baseline b is the seed-mean J at the smallest α of the grid; the threshold is
   b + ``min_rise`` (the report uses ONSET_MIN_RISE × the largest mean J of Fig. 1, as the
@@ -74,8 +75,12 @@ def crossing(alphas: np.ndarray, means: np.ndarray, threshold: np.ndarray, skip_
     return np.where(any_above, a, np.inf)
 
 
-def onset_of(alphas, j, min_rise: float, n_boot: int = N_BOOT, level: float = LEVEL, seed: int = BOOT_SEED) -> Onset:
-    """α_c of one t_c from ``j`` (nα × n_seeds; NaN for missing runs), with its bootstrap interval."""
+def onset_of(alphas, j, min_rise: float, n_boot: int = N_BOOT, level: float = LEVEL, seed: int = BOOT_SEED,
+             absolute: bool = False) -> Onset:
+    """α_c of one t_c from ``j`` (nα × n_seeds; NaN for missing runs), with its bootstrap interval.
+
+    The threshold is the baseline (the seed mean at the smallest α, in every resample its own) plus
+    ``min_rise``; with ``absolute``, ``min_rise`` itself, and the smallest α may be the onset."""
     alphas = np.asarray(alphas, dtype=float)
     j = np.asarray(j, dtype=float)
     if j.ndim != 2 or j.shape[0] == 0:  # no α with data (a row not yet run)
@@ -86,23 +91,26 @@ def onset_of(alphas, j, min_rise: float, n_boot: int = N_BOOT, level: float = LE
     if n == 0:
         return Onset(None, math.nan, math.nan, 0, math.nan)
     full = j.mean(axis=1)
-    value = float(crossing(alphas, full[None, :], np.array([full[0] + min_rise]))[0])
+    base = 0.0 if absolute else full[0]
+    value = float(crossing(alphas, full[None, :], np.array([base + min_rise]), skip_baseline=not absolute)[0])
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, n, size=(n_boot, n))
     means = j[:, idx].mean(axis=2).T  # (B, nα)
-    boot = crossing(alphas, means, means[:, 0] + min_rise)
+    thr = np.full(n_boot, min_rise) if absolute else means[:, 0] + min_rise
+    boot = crossing(alphas, means, thr, skip_baseline=not absolute)
     tail = (1.0 - level) / 2.0
     b = np.sort(boot)  # order statistics (a resample without an onset is +inf and sorts last)
     lo, hi = b[int(math.floor(tail * (n_boot - 1)))], b[int(math.ceil((1.0 - tail) * (n_boot - 1)))]
     return Onset(value if math.isfinite(value) else None, float(lo), float(hi), n, float(np.mean(~np.isfinite(boot))))
 
 
-def onset_table(ds, min_rise: float, var: str = "J") -> dict[float, Onset]:
-    """α_c(t_c) for every t_c of a sweep with dims (contact_time, alpha, seed)."""
+def onset_table(ds, min_rise: float, var: str = "J", absolute: bool = False) -> dict[float, Onset]:
+    """α_c(t_c) of ``var`` for every t_c of a sweep with dims (contact_time, alpha, seed) (``absolute``: see
+    :func:`onset_of`)."""
     out = {}
     for tc in sorted(ds["contact_time"].values.tolist(), reverse=True):
         da = ds[var].sel(contact_time=tc).dropna("alpha", how="all").sortby("alpha").transpose("alpha", "seed")
-        out[float(tc)] = onset_of(da["alpha"].values, da.values, min_rise)
+        out[float(tc)] = onset_of(da["alpha"].values, da.values, min_rise, absolute=absolute)
     return out
 
 

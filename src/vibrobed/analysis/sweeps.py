@@ -113,7 +113,7 @@ def merged_fig1(out: str | Path):
     if not (out / REFINE / "sweep.nc").exists():
         return ds
     ref = load_sweep(out / REFINE)
-    keep = ["J", "sigma", "status"]
+    keep = [v for v in ("J", "J2_u", "sigma", "status") if v in ds and v in ref]
     return xr.merge([ds[keep], ref[keep]], join="outer", compat="no_conflicts")
 
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from vibrobed.analysis.sequential import DEFAULT_MAX_SEEDS, describe, look_margins, looks
 from vibrobed.analysis.sweeps import REFINE, merged_fig1, paper_grid
-from vibrobed.reproduction.claims import evaluate, onset_min_rise
+from vibrobed.reproduction.claims import evaluate, onset_threshold, onsets
 from vibrobed.reproduction.rules import AMBIGUOUS, K_SCAN, NOT_REPRODUCED, Judge, K, combine
 
 CLAIM_SWEEPS = {1: ("fig1",), 2: ("fig1",), 3: ("fig4",), 4: ("fig2",), 5: ("fig4",), 6: ("walls",)}
@@ -135,7 +135,7 @@ def add_seed_rounds(out: str | Path, specs: dict, *, max_seeds: int = DEFAULT_MA
                 continue
             got = parts.setdefault(v.claim, {})
             for part, pv in v.parts.items():
-                if part in got or pv == AMBIGUOUS:
+                if part in got or pv == AMBIGUOUS:  # intermediate is decided, as reproduced is
                     continue
                 if i < last_look and not established(pv, at_last[v.claim].get(part), no_margin[v.claim].get(part)):
                     continue
@@ -194,7 +194,7 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
     Returns {t_c: [the bisection α]}."""
     import numpy as np
 
-    from vibrobed.analysis.onsets import bisection_alpha, onset_table
+    from vibrobed.analysis.onsets import bisection_alpha
     from vibrobed.study.sweep import SweepSpec, gather, load_sweep, point_label, run_configs, write_spec
 
     out = Path(out)
@@ -206,10 +206,10 @@ def refine_onsets(out: str | Path, fig1_spec, *, levels: int = REFINE_LEVELS, sc
     added: dict[float, list[float]] = {}
     extra: dict[str, list[int]] = {}
     fig1 = load_sweep(out / "fig1")
-    rise = onset_min_rise(paper_grid(fig1))[1]  # claim 2's, as in the report
+    rise = onset_threshold(paper_grid(fig1))[1]  # claim 2's, as in the report
     for level in range(levels):
         ds = fig1 if level == 0 else merged_fig1(out)  # this call's points only: a rerun bisects the same way
-        table = onset_table(ds, rise)
+        table = onsets(ds, rise)
         new = {}
         for tc, o in table.items():
             row = ds["J"].sel(contact_time=tc).dropna("alpha", how="all")

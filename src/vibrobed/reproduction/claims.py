@@ -1,28 +1,32 @@
-"""The paper's claims 1–6 and the rule that judges each (docs/report.md, "The paper's claims").
+"""The paper's claims 1–6 and the rule that judges each (docs/report.md, "The paper's claims" and "The rules,
+on the unbiased J").
 
 Each ``claimN`` takes a small xarray dataset (the sweep of the figure the claim is about, or
 ``None`` where it is missing) and a :class:`~vibrobed.reproduction.rules.Judge`, and returns a
-:class:`Verdict`: reproduced / not reproduced / ambiguous, the rule's text (``RULEN``, printed in
-the report), a table of the evidence and the verdict of each part. The rules are fixed before the
-data; the thresholds below are theirs. :func:`evaluate` judges all six from a reproduction directory.
+:class:`~vibrobed.reproduction.verdict.Verdict`: reproduced / not reproduced / intermediate / ambiguous,
+the rule's text (``RULEN``, printed in the report), a table of the evidence and the verdict of each part.
+The rules judge the seed mean of the unbiased Ĵ² (:mod:`vibrobed.reproduction.verdict`), with the paper's
+J beside it. The rules are fixed before the data; the thresholds below are theirs. Claims 4 and 5 are in
+:mod:`vibrobed.reproduction.regions` and :mod:`vibrobed.reproduction.detachment`; :func:`evaluate` judges
+all six from a reproduction directory.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from vibrobed.analysis.curves import log_crossing
-from vibrobed.analysis.mobility import MOVE_THRESHOLD_D0
-from vibrobed.analysis.stats import Stat, spearman, stat_of, stats_along
+from vibrobed.analysis.onsets import Onset, onset_table
+from vibrobed.analysis.stats import spearman, stat_of, stats_along
+from vibrobed.reproduction.detachment import RULE5, SIGMA_BIG, claim5
+from vibrobed.reproduction.regions import MOVING, RULE4, STILL, claim4
 from vibrobed.reproduction.render import fmt
 from vibrobed.reproduction.rules import (
     AMBIGUOUS,
     FIXED,
+    INTERMEDIATE,
     K_SCAN,
     NOT_REPRODUCED,
     REPRODUCED,
@@ -30,74 +34,54 @@ from vibrobed.reproduction.rules import (
     Judge,
     K,
     combine,
-    constant,
+)
+from vibrobed.reproduction.verdict import (
+    CLAIMS,
+    J2,
+    PAPER_J,
+    Verdict,
+    ju_text,
+    measure,
+    measure_note,
+    no_data,
+    signed_sqrt,
+    unit_name,
 )
 
-ONSET_MIN_RISE = 0.05  # onset also needs J − J_base > this × the largest mean J of Fig. 1
-ONSET_LARGE_OK = 1.25  # claim 2: large t_c starts "near α ≈ 1": α_c ≤ this (ambiguous up to ONSET_LARGE_MAX)
+__all__ = ["CLAIMS", "LARGE_TC", "MOVING", "ONSET_LARGE_MAX", "ONSET_LARGE_OK", "ONSET_MIN_RISE", "ONSET_SMALL_AMBIG",
+           "ONSET_SMALL_MIN", "RULE1", "RULE2", "RULE3", "RULE4", "RULE5", "RULE6", "SIGMA_BIG", "STILL", "Verdict",
+           "claim1", "claim2", "claim3", "claim4", "claim5", "claim6", "evaluate", "onset_min_rise", "onset_threshold",
+           "onsets"]
+
+ONSET_MIN_RISE = 0.05  # the onset threshold: this × the largest seed-mean J_u of Fig. 1 (J: a rise over the baseline)
+ONSET_LARGE_OK = 1.25  # claim 2: large t_c starts "near α ≈ 1": α_c ≤ this (intermediate up to ONSET_LARGE_MAX)
 ONSET_LARGE_MAX = 1.5
-ONSET_SMALL_MIN = 2.0  # realistic t_c starts "above α = 2": α_c > this (ambiguous down to ONSET_SMALL_AMBIG)
+ONSET_SMALL_MIN = 2.0  # the smallest t_c starts "above α = 2": α_c > this (intermediate down to ONSET_SMALL_AMBIG)
 ONSET_SMALL_AMBIG = 1.5
 LARGE_TC = 0.1  # "large t_c" of Fig. 1: t_c ≥ this
-MOVING = 1 / 3  # claim 4: a region convects if more than this fraction of its grains moved > 1 d0
-STILL = 0.2  # ... and is still if less than this fraction did
-SIGMA_BIG = 3.0  # claim 5: "σ ≫ 1" means σ > this at the smallest t_c
-
-CLAIMS = {
-    1: "J generally grows with α, and falls again at large α as the bed dilutes.",
-    2: "For large t_c convection starts near α ≈ 1; for t_c = 0.00316 cs it starts above α = 2.",
-    3: "At fixed α = 2, J decreases as t_c decreases.",
-    4: "At α = 2: t_c = 0.222 cs convects in the whole volume, 0.1 cs in the upper half, 0.01 cs shows only some "
-       "motion in the top layer.",
-    5: "The sharp rise of J with t_c coincides with σ dropping below about 1; σ ≫ 1 for realistic t_c.",
-    6: "The rolls come from the strong dissipation at the lateral walls: with wall factor 1 instead of 20, "
-       "convection weakens.",
-}
-
-
-@dataclass
-class Verdict:
-    """A claim's verdict, the rule that gave it, and the evidence (a table and notes)."""
-
-    claim: int
-    verdict: str
-    rule: str
-    header: list[str] = field(default_factory=list)
-    rows: list[list[str]] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
-    parts: dict[str, str] = field(default_factory=dict)
-    data: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def text(self) -> str:
-        """The claim as stated in docs/report.md, "The paper's claims"."""
-        return CLAIMS[self.claim]
-
-
-def no_data(claim: int, rule: str, what: str) -> Verdict:
-    """The verdict of a claim whose data is missing: ambiguous, with a note that says what is missing."""
-    return Verdict(claim, AMBIGUOUS, rule, notes=[f"no data: {what}"], parts={"data": AMBIGUOUS})
 
 
 # -- claim 1 ---------------------------------------------------------------------------
-RULE1 = (f"For each t_c of Fig. 1: (a) rise — J at the α of the largest mean J exceeds J at the smallest α by "
-         f"> {K_SCAN:g} combined s.e. ({K_SCAN:g}, not {K:g}, because the maximum is picked from the scan); (b) fall — "
-         f"J at the largest α lies below that maximum by > {K_SCAN:g} s.e. Part (a) must hold for every t_c; part (b) "
-         f"for at least one t_c. If no t_c falls significantly, (b) is ambiguous (the grid may not reach dilution), "
-         f"never 'not reproduced'.")
+RULE1 = (f"On the seed mean of Ĵ², for each t_c of Fig. 1: (a) rise — Ĵ² at the α of its largest seed mean exceeds "
+         f"Ĵ² at the smallest α by > {K_SCAN:g} combined s.e. ({K_SCAN:g}, not {K:g}, because the maximum is picked "
+         f"from the scan); (b) fall — Ĵ² at the largest α lies below that maximum by > {K_SCAN:g} s.e. Part (a) must "
+         f"hold for every t_c; part (b) for at least one t_c. If no t_c falls significantly, (b) is ambiguous (the "
+         f"grid may not reach dilution), never 'not reproduced'.")
 
 
 def claim1(ds, judge: Judge = FIXED) -> Verdict:
-    """J rises from the smallest α to its maximum for every t_c, and falls at the largest α for at least one."""
+    """Ĵ² rises from the smallest α to its maximum for every t_c, and falls at the largest α for at least one."""
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return no_data(1, RULE1, "the fig1 sweep (dims contact_time × alpha) is missing")
+    var = measure(ds)
     rows, rises, falls = [], [], []
     for tc in sorted(ds["contact_time"].values.tolist(), reverse=True):
-        alphas, st = stats_along(ds["J"].sel(contact_time=tc), "alpha")
+        alphas, st = stats_along(ds[var].sel(contact_time=tc), "alpha")
+        _, pj = stats_along(ds[PAPER_J].sel(contact_time=tc), "alpha")
         means = np.array([s.mean for s in st])
         if not np.isfinite(means).any():
             rises.append(AMBIGUOUS)
-            rows.append([f"{tc:g}", "—", "—", "no data", "no data"])
+            rows.append([f"{tc:g}", "—", "—", "no data", "no data", "—"])
             continue
         i = int(np.nanargmax(means))
         if i == 0:
@@ -109,102 +93,141 @@ def claim1(ds, judge: Judge = FIXED) -> Verdict:
             fall_v, fall_txt = AMBIGUOUS, "maximum at the largest α (no dilution within the grid)"
         else:
             fall = judge.greater(st[i], st[-1], K_SCAN)
-            fall_v, fall_txt = fall.verdict, f"J(α={alphas[-1]:g}) = {st[-1].text()}: {fall.text()} → {fall.verdict}"
+            fall_v = fall.verdict
+            fall_txt = f"at α = {alphas[-1]:g}: {ju_text(st[-1], var)}; {fall.text()} → {fall.verdict}"
         falls.append(fall_v)
-        rows.append([f"{tc:g}", f"{st[0].text()} (α={alphas[0]:g})", f"{st[i].text()} (α={alphas[i]:g})",
-                     f"{rise.text()} → {rise.verdict}", fall_txt])
+        rows.append([f"{tc:g}", f"{ju_text(st[0], var)} (α={alphas[0]:g})", f"{ju_text(st[i], var)} (α={alphas[i]:g})",
+                     f"{rise.text()} → {rise.verdict}", fall_txt, f"{pj[0].text()} / {pj[i].text()}"])
     part_a = combine(rises)
     part_b = REPRODUCED if REPRODUCED in falls else AMBIGUOUS
     return Verdict(1, combine([part_a, part_b]), RULE1,
-                   ["t_c [cs]", "J at smallest α", "largest mean J", "(a) rise", "(b) fall at the largest α"], rows,
+                   ["t_c [cs]", f"{unit_name(var)} at the smallest α", "at its largest mean", "(a) rise (Δ on Ĵ²)",
+                    "(b) fall at the largest α", "paper's J there (smallest α / maximum)"], rows, measure_note(var),
                    parts={"(a) rise with α": part_a, "(b) fall at large α": part_b})
 
 
 # -- claim 2 ---------------------------------------------------------------------------
-RULE2 = (f"Onset α_c(t_c): the smallest α of the grid where J exceeds the baseline J(smallest α) by > {K_SCAN:g} "
-         f"combined s.e. and by more than {ONSET_MIN_RISE:g} × the largest mean J of Fig. 1 (so a significant but "
-         f"negligible flux is not an onset). The onset lies between the previous grid point and α_c; α_c is quoted "
-         f"± half the spacing to its neighbouring grid points (grid resolution; no bootstrap). Large t_c "
-         f"(≥ {LARGE_TC:g} cs): α_c ≤ {ONSET_LARGE_OK:g} reproduced, ≤ {ONSET_LARGE_MAX:g} ambiguous, later or never "
-         f"not reproduced. The smallest t_c: α_c > {ONSET_SMALL_MIN:g} or no onset in a grid reaching above "
-         f"{ONSET_SMALL_MIN:g} reproduced; {ONSET_SMALL_AMBIG:g} < α_c ≤ {ONSET_SMALL_MIN:g} ambiguous; "
-         f"α_c ≤ {ONSET_SMALL_AMBIG:g} not reproduced.")
+RULE2 = (f"Onset α_c(t_c): where the seed-mean J_u(α) first rises through J_th = {ONSET_MIN_RISE:g} × the largest "
+         f"seed-mean J_u of Fig. 1 (on Ĵ²: through J_th², interpolated linearly in α; no baseline, since Ĵ² has no "
+         f"floor), on the grid bisected twice near each onset, with the 90 % percentile interval of 2000 bootstrap "
+         f"resamples of the seeds. Large t_c (≥ {LARGE_TC:g} cs): the interval wholly ≤ {ONSET_LARGE_OK:g} → "
+         f"reproduced; wholly > {ONSET_LARGE_MAX:g}, or no onset → not reproduced; wholly inside "
+         f"({ONSET_LARGE_OK:g}, {ONSET_LARGE_MAX:g}] → intermediate; across {ONSET_LARGE_OK:g} or "
+         f"{ONSET_LARGE_MAX:g} → ambiguous. The smallest t_c: wholly > {ONSET_SMALL_MIN:g} (open to +∞ where "
+         f"resamples have no onset in a grid reaching above {ONSET_SMALL_MIN:g}) → reproduced; wholly ≤ "
+         f"{ONSET_SMALL_AMBIG:g} → not reproduced; wholly inside ({ONSET_SMALL_AMBIG:g}, {ONSET_SMALL_MIN:g}] → "
+         f"intermediate; across {ONSET_SMALL_AMBIG:g} or {ONSET_SMALL_MIN:g} → ambiguous.")
 
 
-def onset(alphas: list[float], stats: list[Stat], min_rise: float = 0.0, k: float = K_SCAN,
-          judge: Judge = FIXED) -> int | None:
-    """Index of the first α whose J exceeds the baseline (index 0) by k s.e. and by ``min_rise``; None if none."""
-    base = stats[0]
-    for i in range(1, len(stats)):
-        c = judge.greater(stats[i], base, k)
-        if c.verdict == REPRODUCED and c.diff > min_rise:
-            return i
-    return None
+def onset_threshold(ds, var: str | None = None) -> tuple[float, float]:
+    """(the largest seed mean of ``var`` over ``ds`` in J's units, the onset threshold in ``var``'s units): on Ĵ²,
+    (J_u,max, (ONSET_MIN_RISE·J_u,max)²), an absolute threshold; on the paper's J, (J_max, ONSET_MIN_RISE·J_max),
+    a rise over the baseline (vibrobed 0.2's rule)."""
+    var = var or measure(ds)
+    mean_all = ds[var].mean("seed", skipna=True).values
+    top = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
+    if var == J2:
+        ju_max = signed_sqrt(top)
+        return ju_max, (ONSET_MIN_RISE * ju_max) ** 2 if math.isfinite(ju_max) and ju_max > 0 else 0.0
+    return top, ONSET_MIN_RISE * top if math.isfinite(top) else 0.0
 
 
 def onset_min_rise(ds) -> tuple[float, float]:
-    """(the largest seed-mean J of ``ds``, claim 2's minimum rise for an onset: ONSET_MIN_RISE × it; 0 without data)."""
-    mean_all = ds["J"].mean("seed", skipna=True).values
-    jmax = float(np.nanmax(mean_all)) if np.isfinite(mean_all).any() else math.nan
-    return jmax, ONSET_MIN_RISE * jmax if math.isfinite(jmax) else 0.0
+    """vibrobed 0.2's onset rule on the paper's J: (the largest seed-mean J, ONSET_MIN_RISE × it)."""
+    return onset_threshold(ds, PAPER_J)
 
 
-def claim2(ds, judge: Judge = FIXED) -> Verdict:
-    """Onset near α ≈ 1 for large t_c, above α = 2 for the smallest t_c."""
+def onsets(ds, threshold: float | None = None, var: str | None = None) -> dict[float, Onset]:
+    """Claim 2's onsets α_c(t_c) of a sweep (contact_time, alpha, seed) with their bootstrap intervals: on Ĵ²
+    through the absolute threshold, or on J over its baseline (``threshold``: of :func:`onset_threshold`)."""
+    var = var or measure(ds)
+    if threshold is None:
+        threshold = onset_threshold(ds, var)[1]
+    return onset_table(ds, threshold, var=var, absolute=var == J2)
+
+
+def _band(o: Onset, ok_at_most: float, bad_above: float, large: bool, grid_top: float) -> str:
+    """Claim 2's verdict of one onset interval against its band."""
+    if o.n_seeds == 0 or not (math.isfinite(o.lo) or math.isinf(o.lo)):
+        return AMBIGUOUS
+    lo, hi = o.lo, o.hi
+    if large:  # early is good: ≤ ok, intermediate up to bad, late beyond
+        if hi <= ok_at_most:
+            return REPRODUCED
+        if lo > bad_above:
+            return NOT_REPRODUCED
+        return INTERMEDIATE if lo > ok_at_most and hi <= bad_above else AMBIGUOUS
+    # the smallest t_c: late is good (> bad_above = ONSET_SMALL_MIN), early (≤ ok_at_most = ONSET_SMALL_AMBIG) fails
+    if lo > bad_above:
+        return REPRODUCED if math.isfinite(lo) or grid_top > bad_above else AMBIGUOUS
+    if hi <= ok_at_most:
+        return NOT_REPRODUCED
+    return INTERMEDIATE if lo > ok_at_most and hi <= bad_above else AMBIGUOUS
+
+
+def claim2(ds, judge: Judge = FIXED, threshold: float | None = None) -> Verdict:
+    """Onset near α ≈ 1 for large t_c, above α = 2 for the smallest t_c, judged on the onsets' intervals.
+    ``ds``: Fig. 1 with its bisection points (``merged_fig1``); ``threshold``: of :func:`onset_threshold` (by
+    default from ``ds``). The rule needs no margin, so ``judge`` does not change it."""
+    from vibrobed.analysis.onsets import grid_bracket
+
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return no_data(2, RULE2, "the fig1 sweep (dims contact_time × alpha) is missing")
-    tcs = sorted(ds["contact_time"].values.tolist(), reverse=True)
-    jmax, min_rise = onset_min_rise(ds)
+    var = measure(ds)
+    top, thr = onset_threshold(ds, var)
+    if threshold is not None:
+        thr = threshold
+    table = onsets(ds, thr, var)
+    paper = onsets(ds, onset_min_rise(ds)[1], PAPER_J)  # vibrobed 0.2's onset on J, beside
+    tcs = sorted(table, reverse=True)
     large = [t for t in tcs if t >= LARGE_TC] or tcs[:1]
     small = tcs[-1] if len(tcs) > 1 and tcs[-1] not in large else None
-    rows, parts, onsets = [], {}, {}
+    rows, parts = [], {}
     for tc in tcs:
-        alphas, st = stats_along(ds["J"].sel(contact_time=tc), "alpha")
-        i = onset(alphas, st, min_rise, judge=judge)
-        if i is None:
-            onsets[tc] = None
-            txt, bracket = f"none up to α = {alphas[-1]:g}", f"> {alphas[-1]:g}"
-        else:
-            lo = (alphas[i] - alphas[i - 1]) / 2
-            hi = (alphas[i + 1] - alphas[i]) / 2 if i + 1 < len(alphas) else lo
-            onsets[tc] = alphas[i]
-            txt = f"{alphas[i]:g} (−{lo:.2g}/+{hi:.2g})"
-            bracket = f"({alphas[i - 1]:g}, {alphas[i]:g}]"
-        role = "large" if tc in large else ("smallest" if tc == small else "—")
+        o = table[tc]
+        row = ds[var].sel(contact_time=tc).dropna("alpha", how="all")
+        alphas = sorted(row["alpha"].values.tolist())
+        st0 = stat_of(row.sel(alpha=alphas[0]).values) if alphas else None
+        br = grid_bracket(alphas, o) if alphas else None
         if tc in large:
-            a = onsets[tc]
-            v = NOT_REPRODUCED if a is None else REPRODUCED if a <= ONSET_LARGE_OK else AMBIGUOUS if a <= ONSET_LARGE_MAX else NOT_REPRODUCED
+            v = _band(o, ONSET_LARGE_OK, ONSET_LARGE_MAX, True, alphas[-1] if alphas else math.nan)
             parts[f"large t_c = {tc:g}"] = v
+            role = "large"
         elif tc == small:
-            a = onsets[tc]
-            if a is None:
-                v = REPRODUCED if alphas[-1] > ONSET_SMALL_MIN else AMBIGUOUS
-            else:
-                v = REPRODUCED if a > ONSET_SMALL_MIN else AMBIGUOUS if a > ONSET_SMALL_AMBIG else NOT_REPRODUCED
+            v = _band(o, ONSET_SMALL_AMBIG, ONSET_SMALL_MIN, False, alphas[-1] if alphas else math.nan)
             parts[f"smallest t_c = {tc:g}"] = v
+            role = "smallest"
         else:
-            v = "(not judged)"
-        rows.append([f"{tc:g}", role, st[0].text(), txt, bracket, v])
-    notes = [f"minimum rise for an onset: {ONSET_MIN_RISE:g} × {fmt(jmax)} = {fmt(min_rise)} cells/sample"]
+            v, role = "(not judged)", "—"
+        rows.append([f"{tc:g}", role, ju_text(st0, var) if st0 else "—", o.text(),
+                     "—" if br is None else f"({br[0]:g}, {br[1]:g}]", str(o.n_seeds), paper[tc].text(), v])
+    th_j = signed_sqrt(thr) if var == J2 else thr
+    notes = [f"onset threshold: J_th = {ONSET_MIN_RISE:g} × {fmt(top)} = {fmt(th_j)} cells/sample"
+             + (f" (Ĵ² = {fmt(thr)})" if var == J2 else " over the baseline"), *measure_note(var),
+             "the last column but one: the onset of the paper's J by vibrobed 0.2's rule (baseline + "
+             f"{ONSET_MIN_RISE:g} × the largest mean J), for comparison"]
     if small is None:
         parts["smallest t_c"] = AMBIGUOUS
         notes.append("the grid has no small t_c (< 0.1 cs) to test the second half of the claim")
     return Verdict(2, combine(parts.values()), RULE2,
-                   ["t_c [cs]", "role", "baseline J (smallest α)", "onset α_c", "onset lies in", "verdict"], rows, notes,
-                   parts, data={"onsets": onsets, "min_rise": min_rise})
+                   ["t_c [cs]", "role", f"{unit_name(var)} at the smallest α", "onset α_c [90 % interval]",
+                    "grid interval", "seeds", "α_c of the paper's J", "verdict"], rows, notes, parts,
+                   data={"onsets": table, "threshold": thr, "threshold_J": th_j, "var": var})
 
 
 # -- claim 3 ---------------------------------------------------------------------------
-RULE3 = (f"Over the t_c of Fig. 4 (α = 2): the Spearman rank correlation ρ of mean J with t_c must be > 0, and J at "
-         f"the largest t_c must exceed J at the smallest by > {K:g} combined s.e. Both → reproduced; ρ ≤ 0 or the "
-         f"wrong sign of that difference → not reproduced; otherwise ambiguous.")
+RULE3 = (f"Over the t_c of Fig. 4 (α = 2), on the seed mean of Ĵ²: Spearman's rank correlation ρ of the seed means "
+         f"with t_c must be > 0, and Ĵ² at the largest t_c must exceed Ĵ² at the smallest by > {K:g} combined s.e. "
+         f"Both → reproduced; ρ ≤ 0 or the wrong sign of that difference → not reproduced; otherwise ambiguous.")
 
 
 def claim3(ds, judge: Judge = FIXED) -> Verdict:
-    """At fixed α, J decreases as t_c decreases."""
+    """At fixed α, Ĵ² decreases as t_c decreases."""
     if ds is None or "contact_time" not in ds.dims or ds.sizes["contact_time"] < 2:
         return no_data(3, RULE3, "the fig4 sweep (dim contact_time, ≥ 2 values) is missing")
-    tcs, st = stats_along(ds["J"], "contact_time")
+    var = measure(ds)
+    tcs, st = stats_along(ds[var], "contact_time")
+    _, pj = stats_along(ds[PAPER_J], "contact_time")
     rho = spearman(tcs, [s.mean for s in st])
     end = judge.greater(st[-1], st[0], K)
     if (math.isfinite(rho) and rho <= 0) or end.verdict == NOT_REPRODUCED:
@@ -213,157 +236,57 @@ def claim3(ds, judge: Judge = FIXED) -> Verdict:
         v = REPRODUCED
     else:
         v = AMBIGUOUS
-    rows = [[f"{t:g}", s.text(), str(s.n)] for t, s in zip(tcs, st)]
-    notes = [f"Spearman ρ(t_c, J) = {fmt(rho, '.2f')} over {len(tcs)} t_c",
-             f"J(t_c = {tcs[-1]:g}) − J(t_c = {tcs[0]:g}): {end.text()} → {end.verdict}"]
-    return Verdict(3, v, RULE3, ["t_c [cs]", "J [cells/sample]", "seeds"], rows, notes,
+    rows = [[f"{t:g}", ju_text(s, var), a.text(), str(s.n)] for t, s, a in zip(tcs, st, pj)]
+    notes = [f"Spearman ρ(t_c, mean {'Ĵ²' if var == J2 else 'J'}) = {fmt(rho, '.2f')} over {len(tcs)} t_c",
+             f"t_c = {tcs[-1]:g} against {tcs[0]:g}: {end.text()} → {end.verdict}", *measure_note(var)]
+    return Verdict(3, v, RULE3, ["t_c [cs]", unit_name(var), "paper's J", "seeds"], rows, notes,
                    {"ρ > 0": REPRODUCED if rho > 0 else NOT_REPRODUCED if math.isfinite(rho) else AMBIGUOUS,
-                    "J(largest) > J(smallest)": end.verdict}, data={"rho": rho})
-
-
-# -- claim 4 ---------------------------------------------------------------------------
-RULE4 = (f"From the Fig. 2 runs (α = 2), per run: the fraction of grains displaced by more than "
-         f"{MOVE_THRESHOLD_D0:g} d0 over the map window (10 periods), in the lower and upper half of the bed (split at "
-         f"the median starting height), in the top layer (the round(L/d0) highest grains) and below it; then mean ± "
-         f"s.e. over seeds. A region 'convects' if its fraction is above {MOVING:.2g} (one grain in three), is 'still' "
-         f"if below {STILL:g} (one in five); in between it is partly mobile. These thresholds are our choice (the paper "
-         f"gives no numbers; we set them after looking at quick-run maps, before the full runs); each comparison "
-         f"with a threshold uses the {K:g}-s.e. rule. The largest t_c of Fig. 2 (0.222 cs) must convect in both "
-         f"halves; the middle one (0.1 cs) in the upper half with a still lower half; the smallest (0.01 cs) must be "
-         f"still below the top layer.")
-
-
-def claim4(fr, judge: Judge = FIXED) -> Verdict:
-    """Whole volume (largest t_c), upper half (middle), top layer only (smallest)."""
-    if fr is None or "contact_time" not in fr.dims:
-        return no_data(4, RULE4, "the fig2 sweep (dim contact_time) or its displacement maps are missing")
-    tcs = sorted(fr["contact_time"].values.tolist(), reverse=True)
-    rows, parts = [], {}
-    st = {tc: {k: stat_of(fr[k].sel(contact_time=tc).values) for k in ("lower", "upper", "top", "below_top")} for tc in tcs}
-    for tc in tcs:
-        s = st[tc]
-        rows.append([f"{tc:g}", s["lower"].text(".2f"), s["upper"].text(".2f"), s["top"].text(".2f"),
-                     s["below_top"].text(".2f"), str(s["lower"].n)])
-    moving, still = constant(MOVING), constant(STILL)
-    checks = []
-    if len(tcs) >= 1:
-        a = tcs[0]
-        checks += [(f"t_c = {a:g}: lower half convects", judge.greater(st[a]["lower"], moving)),
-                   (f"t_c = {a:g}: upper half convects", judge.greater(st[a]["upper"], moving))]
-    if len(tcs) >= 3:
-        b = tcs[1]
-        checks += [(f"t_c = {b:g}: upper half convects", judge.greater(st[b]["upper"], moving)),
-                   (f"t_c = {b:g}: lower half still", judge.greater(still, st[b]["lower"]))]
-    if len(tcs) >= 2:
-        c = tcs[-1]
-        checks.append((f"t_c = {c:g}: still below the top layer", judge.greater(still, st[c]["below_top"])))
-    for name, c in checks:
-        parts[name] = c.verdict
-    notes = [f"{name}: {c.text()} → {c.verdict}" for name, c in checks]
-    if len(tcs) < 3:
-        parts["three t_c"] = AMBIGUOUS
-        notes.append(f"only {len(tcs)} t_c in the sweep; the claim needs three (whole volume, upper half, top layer)")
-    dp = fr.attrs.get("displacement_periods", 10)
-    notes.append(f"map window: {dp} periods")
-    return Verdict(4, combine(parts.values()), RULE4,
-                   ["t_c [cs]", "lower half", "upper half", "top layer", "below top layer", "seeds"], rows, notes, parts)
-
-
-# -- claim 5 ---------------------------------------------------------------------------
-RULE5 = (f"Over the t_c of Fig. 4: t_σ = where mean σ first drops below 1 as t_c grows (log σ interpolated "
-         f"linearly in log t_c; the crossings of mean ± s.e. give its range); t_J = the geometric midpoint of the adjacent t_c pair "
-         f"with the largest ΔJ / Δlog t_c, which must itself be a rise of > {K:g} combined s.e. Coincidence: "
-         f"|log t_σ − log t_J| ≤ one grid step of that pair → reproduced, ≤ two steps → ambiguous, more (or σ never "
-         f"crossing 1 while J rises sharply) → not reproduced. Second part: σ at the smallest t_c > {SIGMA_BIG:g} "
-         f"({K:g}-s.e. rule).")
-
-
-def claim5(ds, judge: Judge = FIXED) -> Verdict:
-    """σ crossing 1 coincides with the sharpest rise of J in t_c; σ ≫ 1 at the smallest t_c."""
-    if ds is None or "contact_time" not in ds.dims or ds.sizes["contact_time"] < 3:
-        return no_data(5, RULE5, "the fig4 sweep (dim contact_time, ≥ 3 values) is missing")
-    tcs, sj = stats_along(ds["J"], "contact_time")
-    _, ss = stats_along(ds["sigma"], "contact_time")
-    lt = np.log10(tcs)
-    mj = np.array([s.mean for s in sj])
-    slopes = np.diff(mj) / np.diff(lt)
-    parts, notes = {}, []
-    if np.isfinite(slopes).any():
-        i = int(np.nanargmax(slopes))
-        rise = judge.greater(sj[i + 1], sj[i], K)
-        t_j = float(10 ** ((lt[i] + lt[i + 1]) / 2))
-        step = float(lt[i + 1] - lt[i])
-        notes.append(f"sharpest rise of J: between t_c = {tcs[i]:g} and {tcs[i + 1]:g} (t_J = {t_j:.3g} cs): "
-                     f"{rise.text()} → {rise.verdict}")
-    else:
-        rise, t_j, step = None, math.nan, math.nan
-    ms = [s.mean for s in ss]
-    cross = log_crossing(tcs, ms, 1.0, "down", ylog=True)
-    lo = log_crossing(tcs, [s.mean - (s.se if math.isfinite(s.se) else 0) for s in ss], 1.0, "down", ylog=True)
-    hi = log_crossing(tcs, [s.mean + (s.se if math.isfinite(s.se) else 0) for s in ss], 1.0, "down", ylog=True)
-    t_s = cross[0] if cross else math.nan
-    if cross:
-        rng = f" (mean ± s.e. cross at {fmt(lo[0] if lo else math.nan)} … {fmt(hi[0] if hi else math.nan)})"
-        notes.append(f"σ drops below 1 at t_σ = {t_s:.3g} cs{rng}" + (f"; further crossings at {cross[1:]}" if len(cross) > 1 else ""))
-    else:
-        side = "above" if np.nanmin(ms) > 1 else "below" if np.nanmax(ms) < 1 else "around"
-        notes.append(f"σ does not drop below 1 within the grid (σ stays {side} 1)")
-    if rise is None:
-        coincide = AMBIGUOUS
-    elif not cross:
-        coincide = NOT_REPRODUCED if rise.verdict == REPRODUCED else AMBIGUOUS
-    else:
-        gap = abs(math.log10(t_s) - math.log10(t_j)) / step
-        notes.append(f"|log t_σ − log t_J| = {gap:.2f} grid steps")
-        if gap <= 1:
-            coincide = REPRODUCED if rise.verdict == REPRODUCED else AMBIGUOUS
-        elif gap <= 2:
-            coincide = AMBIGUOUS
-        else:
-            coincide = NOT_REPRODUCED
-    parts["σ = 1 where J rises sharply"] = coincide
-    big = judge.greater(ss[0], constant(SIGMA_BIG), K)
-    parts[f"σ(t_c = {tcs[0]:g}) > {SIGMA_BIG:g}"] = big.verdict
-    notes.append(f"σ(t_c = {tcs[0]:g}) − {SIGMA_BIG:g}: {big.text()} → {big.verdict}")
-    rows = [[f"{t:g}", a.text(), b.text(), str(a.n)] for t, a, b in zip(tcs, sj, ss)]
-    return Verdict(5, combine(parts.values()), RULE5, ["t_c [cs]", "J [cells/sample]", "σ", "seeds"], rows, notes, parts,
-                   data={"t_sigma": t_s, "t_J": t_j})
+                    "largest t_c above the smallest": end.verdict},
+                   data={"rho": rho, "ends": (st[0], st[-1]), "tcs": tcs, "var": var})
 
 
 # -- claim 6 ---------------------------------------------------------------------------
-RULE6 = (f"For each t_c of the walls sweep (0.222 and 0.1 cs, α = 2): J with the paper's lateral-wall factor (20) "
-         f"must exceed J with factor 1 by > {K:g} combined s.e. Every t_c → reproduced; J(1) ≥ J(20) at any t_c → not "
-         f"reproduced; otherwise ambiguous.")
+RULE6 = (f"For each t_c of the walls sweep (0.222 and 0.1 cs, α = 2), on the seed mean of Ĵ²: with the paper's "
+         f"lateral-wall factor (20) it must exceed that with factor 1 by > {K:g} combined s.e. Every t_c → reproduced; "
+         f"the wrong sign at any t_c → not reproduced; otherwise ambiguous.")
 
 
 def claim6(ds, judge: Judge = FIXED) -> Verdict:
-    """J(wall factor 1) < J(wall factor 20) at each t_c."""
+    """Ĵ²(wall factor 1) < Ĵ²(wall factor 20) at each t_c."""
     if ds is None or "wall_factor" not in ds.dims or ds.sizes["wall_factor"] < 2:
         return no_data(6, RULE6, "the walls sweep (dims wall_factor × contact_time) is missing")
+    var = measure(ds)
     wfs = sorted(ds["wall_factor"].values.tolist())
     lo, hi = wfs[0], wfs[-1]
     tcs = sorted(ds["contact_time"].values.tolist(), reverse=True) if "contact_time" in ds.dims else [None]
-    rows, parts = [], {}
+    rows, parts, values = [], {}, {}
     for tc in tcs:
-        sel = ds["J"] if tc is None else ds["J"].sel(contact_time=tc)
-        a, b = stat_of(sel.sel(wall_factor=hi).values), stat_of(sel.sel(wall_factor=lo).values)
+        sel = ds if tc is None else ds.sel(contact_time=tc)
+        a, b = stat_of(sel[var].sel(wall_factor=hi).values), stat_of(sel[var].sel(wall_factor=lo).values)
+        pa, pb = stat_of(sel[PAPER_J].sel(wall_factor=hi).values), stat_of(sel[PAPER_J].sel(wall_factor=lo).values)
         c = judge.greater(a, b, K)
         name = "all" if tc is None else f"t_c = {tc:g}"
         parts[name] = c.verdict
-        rows.append([name, a.text(), b.text(), c.text(), c.verdict])
+        values[tc] = (a, b)
+        rows.append([name, ju_text(a, var), ju_text(b, var), c.text(), f"{pa.text()} / {pb.text()}", c.verdict])
     return Verdict(6, combine(parts.values()), RULE6,
-                   ["", f"J, wall factor {hi:g}", f"J, wall factor {lo:g}", "J(20) − J(1)", "verdict"], rows, parts=parts)
+                   ["", f"J_u, wall factor {hi:g}", f"J_u, wall factor {lo:g}", "Δ on Ĵ²",
+                    f"paper's J ({hi:g} / {lo:g})", "verdict"], rows, measure_note(var), parts=parts,
+                   data={"values": values, "var": var})
 
 
 # -- all six ---------------------------------------------------------------------------
 def evaluate(out: str | Path, judge: Judge = FIXED) -> list[Verdict]:
-    """The verdicts of claims 1–6 from the sweeps in ``out`` (``out/fig1`` … ``out/walls``), on the paper's t_c."""
+    """The verdicts of claims 1–6 from the sweeps in ``out`` (``out/fig1`` … ``out/walls``), on the paper's t_c;
+    claim 2 on Fig. 1 with its bisection points (``fig1-refine``), its threshold from Fig. 1's grid."""
     from vibrobed.analysis.mobility import fractions_dataset
-    from vibrobed.analysis.sweeps import paper_grid, sweep_or_none
+    from vibrobed.analysis.sweeps import merged_fig1, paper_grid, sweep_or_none
 
     out = Path(out)
     fig1 = paper_grid(sweep_or_none(out, "fig1"))
     fig4 = paper_grid(sweep_or_none(out, "fig4"))
     fr = fractions_dataset(out / "fig2") if (out / "fig2" / "sweep.nc").exists() else None
-    return [claim1(fig1, judge), claim2(fig1, judge), claim3(fig4, judge), claim4(fr, judge), claim5(fig4, judge),
-            claim6(sweep_or_none(out, "walls"), judge)]
+    merged = paper_grid(merged_fig1(out)) if fig1 is not None else None
+    thr = onset_threshold(fig1)[1] if fig1 is not None and "alpha" in fig1.dims else None
+    return [claim1(fig1, judge), claim2(merged, judge, thr), claim3(fig4, judge), claim4(fr, judge),
+            claim5(fig4, judge), claim6(sweep_or_none(out, "walls"), judge)]

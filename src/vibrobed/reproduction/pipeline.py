@@ -85,6 +85,33 @@ def write_report(out: str | Path, meta: dict[str, Any] | None = None) -> Path:
     return out / "REPORT.md"
 
 
+def _claim2_after_bisection(out: Path, record: dict) -> None:
+    """Claim 2 is judged on its bisected onsets: its rule needs no margin (bootstrap intervals), so the rounds
+    leave it to their last look, and its verdict is taken again once the bisection has run."""
+    from vibrobed.reproduction.rules import AMBIGUOUS
+
+    st = record.get("claims", {}).get("2")
+    if st is None:
+        return
+    v = evaluate(out)[1]
+    st.update(verdict=v.verdict, parts=dict(v.parts),
+              note=("on the bisected grid, after the last look" if v.verdict != AMBIGUOUS else
+                    f"undecided within {record.get('max_seeds', '?')} seeds, on the bisected grid"))
+    ls = record.get("looks") or [st.get("seeds")]
+    st["look"] = None if v.verdict == AMBIGUOUS else len(ls)
+    st["seeds"] = ls[-1]  # its parts need no margin, so the rounds took their points to the last look
+    st["part_looks"] = {p: {"verdict": pv, "look": len(ls), "seeds": ls[-1]} for p, pv in v.parts.items()
+                        if pv != AMBIGUOUS}
+    from vibrobed.reproduction.adaptive import ROUNDS_FILE
+    from vibrobed.runner.results import atomic_write_text
+
+    f = out / ROUNDS_FILE  # the rounds' record on disk says the same
+    if f.exists():
+        rounds = json.loads(f.read_text())
+        rounds.setdefault("claims", {})["2"] = st
+        atomic_write_text(f, json.dumps(rounds, indent=2) + "\n")
+
+
 def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 4, transient: int = 1, seeds=(0, 1, 2)) -> dict:
     """The five experiments shrunk to seconds per run (for tests and smoke checks; NOT the paper's system).
 
@@ -208,6 +235,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
                 out, specs["fig1"], scheduler=scheduler, workers=workers, progress=progress).items()}
             computed[0] += _count_finished(out / "runs") - n0
             phases["onset bisection"] = time.perf_counter() - t1 - phases["settle rounds"]
+            _claim2_after_bisection(out, record)
     beyond_names = []
     if beyond:
         from vibrobed.study.experiments import BEYOND

@@ -3,8 +3,10 @@
 Every number is a mean over seeds ± its standard error (:mod:`vibrobed.analysis.stats`). "a > b" is
 *established* when a − b > k·sqrt(se_a² + se_b²) (k = :data:`K` = 2, or :data:`K_SCAN` = 3 where
 one side was picked as the maximum or first crossing of a scan); the right sign below that margin is
-*ambiguous*; the wrong sign is *not reproduced*. A claim with several parts is reproduced when every
-part is, not reproduced when any part is, ambiguous otherwise (:func:`combine`).
+*ambiguous*; the wrong sign is *not reproduced*. A value measured precisely inside a rule's grey band
+(its whole interval in the band, so more seeds cannot move it out) is *intermediate*. A claim with several
+parts is reproduced when every part is, not reproduced when any part is, ambiguous when any part is, and
+intermediate otherwise (:func:`combine`).
 
 A :class:`Judge` holds the margins in force and is passed to every rule: :data:`FIXED` is the rule
 above; the group-sequential design of :mod:`vibrobed.analysis.sequential` (docs/report.md, "Settling
@@ -25,7 +27,8 @@ from vibrobed.analysis.stats import Stat
 REPRODUCED = "reproduced"
 NOT_REPRODUCED = "not reproduced"
 AMBIGUOUS = "ambiguous"
-VERDICTS = (REPRODUCED, NOT_REPRODUCED, AMBIGUOUS)
+INTERMEDIATE = "intermediate"
+VERDICTS = (REPRODUCED, NOT_REPRODUCED, INTERMEDIATE, AMBIGUOUS)
 
 K = 2.0  # significance of a pre-specified comparison, in combined standard errors
 K_SCAN = 3.0  # the same where one side is the maximum or first crossing of a scan (look-elsewhere)
@@ -118,13 +121,16 @@ def greater(a: Stat, b: Stat, k: float = K) -> Comparison:
 
 
 def combine(verdicts: Iterable[str]) -> str:
-    """All parts reproduced → reproduced; any part not reproduced → not reproduced; else ambiguous."""
+    """All parts reproduced → reproduced; any part not reproduced → not reproduced; any part ambiguous (or
+    no part) → ambiguous; else (parts reproduced or intermediate) → intermediate."""
     v = list(verdicts)
     if v and all(x == REPRODUCED for x in v):
         return REPRODUCED
     if any(x == NOT_REPRODUCED for x in v):
         return NOT_REPRODUCED
-    return AMBIGUOUS
+    if not v or any(x not in (REPRODUCED, INTERMEDIATE) for x in v):
+        return AMBIGUOUS
+    return INTERMEDIATE
 
 
 def onset_not_earlier(later, earlier) -> str:

@@ -14,8 +14,15 @@ from pathlib import Path
 from typing import Any
 
 from vibrobed.analysis.sweeps import merged_fig1, sweep_or_none
-from vibrobed.reproduction.beyond import beyond_blocks, preparation_blocks, realistic_blocks
-from vibrobed.reproduction.claims import ONSET_LARGE_MAX, ONSET_LARGE_OK, Verdict, evaluate
+from vibrobed.reproduction.beyond import beyond_blocks, fields_blocks, preparation_blocks, ramp_blocks, realistic_blocks
+from vibrobed.reproduction.claims import (
+    ONSET_LARGE_MAX,
+    ONSET_LARGE_OK,
+    ONSET_SMALL_AMBIG,
+    ONSET_SMALL_MIN,
+    Verdict,
+    evaluate,
+)
 from vibrobed.reproduction.render import fmt
 from vibrobed.reproduction.rules import AMBIGUOUS, K_SCAN, Judge, K
 
@@ -84,6 +91,10 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         b.append(("p", f"**Parameters: {mode}.** These are not the paper's full runs (fewer points, periods or grains); "
                        "the verdicts below are smoke tests of the pipeline, not a reproduction."))
     record = meta.get("settle")  # the adaptive seeds' record (reproduce.json keeps it under "settle")
+    from vibrobed.reproduction.findings import sentences
+
+    b.append(("h2", "Findings"))
+    b.append(("ul", sentences(out, verdicts, record)))
     b.append(("h2", "Verdicts"))
     if record:
         b += adaptive_blocks(record, verdicts, out)
@@ -120,17 +131,22 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         b.append(("p", f"**{len(failed)} failed point(s)** (left out of every mean):"))
         b.append(("ul", failed[:50]))
     b.append(("h2", "Statistics"))
-    b.append(("p", f"Each value is the mean over seeds ± its standard error (sample s.d. / sqrt(n), n = number of "
-                   f"finished seeds; docs/report.md, \"Statistics\"). A comparison \"a > b\" is **established** when a − b > k·sqrt(se_a² + "
-                   f"se_b²), with k = {K:g} for a pre-specified pair and k = {K_SCAN:g} where one side was picked from a "
-                   f"scan (a maximum or a first crossing). The right sign below that margin is **ambiguous**; the wrong "
-                   f"sign is **not reproduced**. A claim with several parts is reproduced when all parts are, not "
-                   f"reproduced when any is, ambiguous otherwise. With 3 seeds the standard error is itself uncertain "
-                   f"(by about ±50 %), so a 2-s.e. margin is a modest test; read the ambiguous verdicts as 'more seeds "
-                   f"needed'. J is in cells per sample (by default one sample per period, at phase 0, in cells that move "
-                   f"with the box); it is the norm of a noisy mean field, so it has a positive noise floor, which is why "
-                   f"onsets are measured against the small-α baseline. The paper's absolute values are not recoverable, "
-                   f"so every rule is about trends and thresholds."))
+    b.append(("p", f"The rules judge the unbiased Ĵ² (the run key `J2_u`; docs/model.md, \"Observables\"): the paper's "
+                   f"J is the norm of a time average, so it has a positive noise floor that rises with the grains' "
+                   f"mobility, and where convection is weak it compares floors. Ĵ² is the mean over distinct pairs of "
+                   f"9 block fields (20 periods each) of their scalar product, whose expectation is the mean flow's "
+                   f"‖μ‖²: zero without convection, and possibly negative in one run. Each value is the mean over "
+                   f"seeds ± its standard error (sample s.d. / sqrt(n), n = number of finished seeds); Ĵ² is shown "
+                   f"in J's units as J_u = sign(mean Ĵ²)·sqrt(‖mean Ĵ²‖), with mean ± s.e. mapped the same way in "
+                   f"brackets, and the paper's J beside it. A comparison \"a > b\" is **established** when a − b > "
+                   f"k·sqrt(se_a² + se_b²), with k = {K:g} for a pre-specified pair and k = {K_SCAN:g} where one side "
+                   f"was picked from a scan (a maximum or a first crossing). The right sign below that margin is "
+                   f"**ambiguous**; the wrong sign is **not reproduced**. A value measured precisely inside a rule's "
+                   f"grey band (its whole interval in the band) is **intermediate**: more seeds cannot move it out. "
+                   f"A claim with several parts is reproduced when all parts are, not reproduced when any is, "
+                   f"ambiguous when any is, intermediate otherwise. J and J_u are in cells per sample (one sample per "
+                   f"period, at phase 0, in cells that move with the box). The paper's absolute values are not "
+                   f"recoverable, so every rule is about trends and thresholds."))
     for v in verdicts:
         final = record["claims"][str(v.claim)] if record else None
         b.append(("h2", f"Claim {v.claim}: {final['verdict'] if final else v.verdict}"))
@@ -150,27 +166,33 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         for name, claims in FIGURE_CLAIMS.items():
             if v.claim == claims[0] and (out / name / f"{name}.png").exists():
                 b.append(("img", f"{name}/{name}.png", FIGURE_CAPTIONS[name]))
-        if v.claim == 2 and "min_rise" in v.data:
-            b += onset_blocks(out, v.data["min_rise"])
+        if v.claim == 2 and "threshold" in v.data:
+            b += onset_blocks(out, v.data["threshold"])
     b += realistic_blocks(out)
     b += preparation_blocks(out)
     b += beyond_blocks(out)
+    b += ramp_blocks(out)
+    b += fields_blocks(out)
     return b
 
 
-def onset_blocks(out: Path, min_rise: float) -> list[tuple]:
-    """Onsets with bootstrap intervals (:mod:`vibrobed.analysis.onsets`); beside claim 2's verdict, which they do not change."""
-    from vibrobed.analysis.onsets import LEVEL, N_BOOT, bisection_alpha, grid_bracket, onset_table
+def onset_blocks(out: Path, threshold: float) -> list[tuple]:
+    """The onsets of claim 2 on every t_c of Fig. 1 (the realistic one too), with the figure and the α a further
+    bisection would run."""
+    from vibrobed.analysis.onsets import LEVEL, N_BOOT, bisection_alpha, grid_bracket
+    from vibrobed.reproduction.claims import onsets
+    from vibrobed.reproduction.verdict import measure
     from vibrobed.viz.onsets import save_onset_curve
 
     ds = sweep_or_none(out, "fig1")
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return []
     ds = merged_fig1(out)  # with the bisection points near the onsets, where they were run
-    table = onset_table(ds, min_rise)
+    var = measure(ds)
+    table = onsets(ds, threshold, var)
     rows, grids = [], {}
     for tc, o in table.items():
-        alphas = grids[tc] = sorted(ds["J"].sel(contact_time=tc).dropna("alpha", how="all")["alpha"].values.tolist())
+        alphas = grids[tc] = sorted(ds[var].sel(contact_time=tc).dropna("alpha", how="all")["alpha"].values.tolist())
         nxt, br = bisection_alpha(alphas, o), grid_bracket(alphas, o)
         rows.append([f"{tc:g}", "none in the grid" if o.value is None else f"{o.value:.3g}", o._interval(),
                      "—" if br is None else f"({br[0]:g}, {br[1]:g}]", str(o.n_seeds),
@@ -178,17 +200,15 @@ def onset_blocks(out: Path, min_rise: float) -> list[tuple]:
     save_onset_curve(table, out / "fig1" / "onsets.png", alphas=grids)
     return [
         ("h2", "Onsets with uncertainty"),
-        ("p", f"α_c is where the seed-mean J(α) first rises through the baseline (smallest α) + {fmt(min_rise)} "
-              f"cells/sample (claim 2's minimum rise), interpolated linearly between grid points; its "
-              f"{100 * LEVEL:.0f} % interval is the percentile interval of {N_BOOT} bootstrap resamples of the seeds "
-              f"(the same seeds at every α). Rule fixed in `vibrobed.analysis.onsets`; it informs, and does not change, claim "
-              f"2's verdict. With 3 seeds a percentile interval is too narrow: on synthetic beds it covered the true "
-              f"crossing in about 60 % of studies (86 % with 8 seeds), so read these intervals as lower bounds on the "
-              f"uncertainty. Where J jumps between two grid points the seeds agree on the crossing and the interval is "
-              f"narrow, but the interpolation across the grid interval is then the larger uncertainty: the grid "
-              f"interval column (grey bars in the figure) bounds it; the settled reproduction narrows it by bisection "
-              f"(the sweep `fig1-refine`: the midpoint of that interval, run with the row's seeds, twice). The last "
-              f"column is the α a further bisection would run."),
+        ("p", f"Claim 2's onsets on every t_c of Fig. 1, the realistic 0.001 cs included: where the seed mean of Ĵ² "
+              f"first rises through the threshold, interpolated linearly between grid points, with the "
+              f"{100 * LEVEL:.0f} % percentile interval of {N_BOOT} bootstrap resamples of the seeds (the same seeds "
+              f"at every α). A percentile interval from 12 seeds is somewhat too narrow (on synthetic beds it covered "
+              f"the true crossing in 86 % of studies with 8 seeds, against 90 % nominal). Where J_u jumps between two "
+              f"grid points the interpolation across the grid interval is the larger uncertainty: the grid interval "
+              f"column (grey bars in the figure) bounds it, and the bisection (the sweep `fig1-refine`: the midpoint "
+              f"of that interval, run with the row's seeds, twice) narrows it. The last column is the α a further "
+              f"bisection would run."),
         ("table", ["t_c [cs]", "α_c", f"{100 * LEVEL:.0f} % interval", "grid interval", "seeds", "resamples without onset",
                    "next α (bisection)"], rows),
         ("img", "fig1/onsets.png", "The onset curve α_c(t_c), with the bootstrap intervals of the table."),
@@ -197,14 +217,12 @@ def onset_blocks(out: Path, min_rise: float) -> list[tuple]:
 
 def why_undecided(out: Path, record: dict) -> dict[str, list[str]]:
     """For each claim still undecided after the last look, why: per open part, its evidence at the last
-    look's margins (claim 2: where its onset lies against the rule's band, on the grid and bisected)."""
-    from vibrobed.analysis.onsets import grid_bracket, onset_table
+    look's margins (claim 2: where its onset interval lies against the rule's band)."""
     from vibrobed.analysis.sequential import look_margins
 
     ls = tuple(record["looks"])
     last = Judge.sequential(look_margins((K, K_SCAN), ls, len(ls) - 1))
     vs = {str(v.claim): v for v in evaluate(out, last)}
-    table = None
     reasons: dict[str, list[str]] = {}
     for c, st in record["claims"].items():
         if st["verdict"] != AMBIGUOUS:
@@ -212,29 +230,16 @@ def why_undecided(out: Path, record: dict) -> dict[str, list[str]]:
         lines = []
         for part in [p for p, pv in st["parts"].items() if pv == AMBIGUOUS]:
             v = vs[c]
-            if c == "2" and part.startswith("large t_c = "):
+            if c == "2" and "t_c = " in part:
                 tc = float(part.split("= ")[1])
-                grid_a = next((a for t, a in v.data.get("onsets", {}).items() if math.isclose(t, tc)), None)
-                if table is None and (out / "fig1" / "sweep.nc").exists():
-                    table = onset_table(merged_fig1(out), v.data.get("min_rise", 0.0))
-                o = next((o for t, o in (table or {}).items() if math.isclose(t, tc)), None)
-                txt = (f"{part}: the grid onset α_c = {'none' if grid_a is None else f'{grid_a:g}'} (at the last "
-                       f"look's margins) against the rule's band ({ONSET_LARGE_OK:g}, {ONSET_LARGE_MAX:g}], which it "
-                       f"calls ambiguous")
-                if o is not None and o.value is not None:
-                    row = merged_fig1(out)["J"].sel(contact_time=tc, method="nearest").dropna("alpha", how="all")
-                    br = grid_bracket(row["alpha"].values.tolist(), o)
-                    txt += f"; on the bisected grid α_c = {o.text()} ({o.n_seeds} seeds)"
-                    if br is not None:
-                        txt += f", in the grid interval ({br[0]:g}, {br[1]:g}]"
-                    if ONSET_LARGE_OK < o.lo and o.hi <= ONSET_LARGE_MAX:
-                        txt += (": the onset lies inside that band, between the rule's 'near α ≈ 1' "
-                                f"(≤ {ONSET_LARGE_OK:g}) and 'late' (> {ONSET_LARGE_MAX:g}), so more seeds would narrow "
-                                "its interval without leaving the band")
-                lines.append(txt)
+                o = next((o for t, o in v.data.get("onsets", {}).items() if math.isclose(t, tc)), None)
+                band = ((ONSET_LARGE_OK, ONSET_LARGE_MAX) if part.startswith("large") else
+                        (ONSET_SMALL_AMBIG, ONSET_SMALL_MIN))
+                lines.append(f"{part}: α_c = {o.text() if o is not None else 'no data'} crosses an edge of the rule's "
+                             f"band ({band[0]:g}, {band[1]:g}]")
             else:
                 note = next((n for n in v.notes if n.startswith(part)), None)
-                lines.append(f"{note} (at the last look's margins)" if note else f"{part}: ambiguous at the last look")
+                lines.append(f"{note} (at the last look)" if note else f"{part}: ambiguous at the last look")
         reasons[c] = lines
     return reasons
 
