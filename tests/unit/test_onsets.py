@@ -93,3 +93,14 @@ def test_report_section_from_the_committed_fig1_sweep(tmp_path):
 def test_a_row_without_data_has_no_onset():
     o = onset_of(np.array([]), np.empty((0, 3)), 0.1)
     assert o.value is None and o.n_seeds == 0
+
+
+def test_an_absolute_threshold_needs_no_baseline_and_may_cross_at_the_first_alpha():
+    # Ĵ² = 0 below α_c = 1.3, rising with slope 2 after: the absolute threshold 0.2 is crossed halfway from
+    # Ĵ²(1.0) = 0 to Ĵ²(1.5) = 0.4; a row already above it at the smallest α has its onset there
+    j = 2.0 * np.maximum(0.0, ALPHAS - 1.3)[:, None] * np.ones((1, 4))
+    o = onset_of(ALPHAS, j, 0.2, absolute=True)
+    assert o.value == pytest.approx(1.0 + 0.5 * 0.2 / 0.4) and o.lo == o.hi == pytest.approx(o.value)
+    baseline = onset_of(ALPHAS, j + 0.3, 0.2)  # the relative rule on the same rise over a floor of 0.3: the same
+    assert baseline.value == pytest.approx(o.value)
+    assert onset_of(ALPHAS, j + 0.3, 0.2, absolute=True).value == pytest.approx(ALPHAS[0])  # the floor is above it

@@ -411,3 +411,35 @@ def test_a_judge_holds_its_margins_and_the_fixed_rule_is_the_default():
     assert claims.claim6(walls).verdict == REPRODUCED
     assert claims.claim6(walls, rules.Judge.sequential({rules.K: math.inf})).verdict == AMBIGUOUS
     assert rules.FIXED.margins == {} and not rules.FIXED.symmetric  # judging with margins left the default alone
+
+
+def test_report_opens_with_findings_generated_from_its_data(tiny_report):
+    out, md_path = tiny_report
+    md = md_path.read_text()
+    head = md.split("## Findings", 1)[1].split("\n## ", 1)[0]
+    items = [line for line in head.splitlines() if line.startswith("- ")]
+    assert 3 <= len(items) <= 8 and all(any(ch.isdigit() for ch in line) for line in items)
+    verdicts = json.loads((out / "verdicts.json").read_text())
+    tally = {v["verdict"] for v in verdicts.values()}
+    assert items[0].startswith("- Of the paper's six claims") and all(t in items[0] for t in tally)
+    assert "SPEC" not in md  # the report is self-contained: it cites the paper and the project's own docs
+
+
+def test_ramp_and_fields_sections_read_what_their_commands_wrote(tmp_path):
+    assert beyond.ramp_blocks(tmp_path) == [] and beyond.fields_blocks(tmp_path) == []
+    (tmp_path / "ramp").mkdir()
+    h = {"onset_up": 1.25, "onset_up_90": [1.16, 1.31], "onset_down": 1.26, "onset_down_90": [1.05, 1.3], "seeds": 8,
+         "hysteretic": False, "roll": {"onset_up": 1.32, "onset_up_90": [1.31, 1.33], "onset_down": None,
+                                       "onset_down_90": [math.nan, math.nan], "hysteretic": False}}
+    (tmp_path / "ramp" / "hysteresis_tc_0.141.json").write_text(json.dumps(h))
+    table = next(b for b in beyond.ramp_blocks(tmp_path) if b[0] == "table")
+    assert table[2] == [["0.141", "8", "1.25 [1.16, 1.31]", "1.26 [1.05, 1.3]", "1.32 [1.31, 1.33]", "none", "no"]]
+    from vibrobed.reproduction.findings import sentences
+
+    line = next(s for s in sentences(tmp_path, claims_none(), None) if "ramping" in s)
+    assert "no hysteresis resolved" in line and "1.25" in line and "1.26" in line
+
+
+def claims_none():
+    return [claims.claim1(None), claims.claim2(None), claims.claim3(None), claims.claim4(None), claims.claim5(None),
+            claims.claim6(None)]

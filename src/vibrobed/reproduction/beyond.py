@@ -88,6 +88,8 @@ def realistic_blocks(out: Path) -> list[tuple]:
             v = onset_not_earlier(real, ref)
             rows.append([f"(iii) onset α_c: {REALISTIC_TC:g} no earlier than {ref_tc:g} cs",
                          f"{real.text()} vs {ref.text()}", "90 % intervals", f"**{v}**"])
+    elif fig1 is not None and at_contact_time(fig1, REALISTIC_TC) is None:
+        rows.append(["(iii) onset α_c", f"not run: Fig. 1 in this directory has no {REALISTIC_TC:g} cs row", "—", "—"])
     else:
         rows.append(["(iii) onset α_c", "not yet run", "—", "—"])
     b.append(("table", ["extrapolation", "values (mean ± s.e.; α_c [90 % interval])", "margin", "verdict"], rows))
@@ -161,8 +163,11 @@ def preparation_blocks(out: Path) -> list[tuple]:
     fig1 = paper_grid(sweep_or_none(out, "fig1"))  # claim 2's threshold, the same for every preparation
     rise = onset_threshold(fig1 if fig1 is not None else grid)[1] if (fig1 is not None or grid is not None) else None
 
+    def same(ds):  # Fig. 1's threshold where the sweep has the same measure (a sweep of J only: its own)
+        return rise if fig1 is not None and measure(ds) == measure(fig1) else None
+
     def claim2_fixed(ds):
-        return claim2(ds, threshold=rise)
+        return claim2(ds, threshold=same(ds))
 
     for claim, fn, src in ((2, claim2_fixed, grid), (3, claim3, at2), (5, claim5, at2)):
         vs = {lab: (fn(sub(src, lab)).verdict if sub(src, lab) is not None else None) for lab in labels}
@@ -178,9 +183,14 @@ def preparation_blocks(out: Path) -> list[tuple]:
             if s_ is None:
                 onset_rows.append([lab, "not yet run"])
                 continue
-            t = onsets(s_, rise)
+            t = onsets(s_, same(s_))
             onset_rows.append([lab, "; ".join(f"{tc:g}: {o.text()}" for tc, o in t.items())])
     b.append(("table", ["claim", *labels, "verdict changes?"], rows))
+    if any(ds is not None and measure(ds) == PAPER_J for ds in (at2, grid)):
+        b.append(("p", "**Judged on the paper's J.** These sweeps' runs are vibrobed 0.2's, which stored no block "
+                       "fields, so they have no Ĵ²; their rules use the paper's J, claim 2's onset its baseline rule "
+                       "(baseline + 0.05 × the largest mean J). Compare the preparations with each other, not with "
+                       "the verdicts above."))
     b.append(("table", ["preparation", "onset α_c [90 % interval] per t_c (cs)"],
               onset_rows or [[lab, "not yet run"] for lab in labels]))
     b.append(("p", "The onsets here use claim 2's threshold (from the tapped bed's Fig. 1) for every preparation, on "

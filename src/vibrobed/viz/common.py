@@ -120,3 +120,24 @@ def plain_log(axis) -> None:
 
     axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     axis.set_minor_formatter(NullFormatter())
+
+
+def has_unbiased(ds) -> bool:
+    """Whether a sweep's runs hold the unbiased Ĵ² (``J2_u``; vibrobed 0.2's runs do not)."""
+    return "J2_u" in ds and bool(np.isfinite(ds["J2_u"].values).any())
+
+
+def unbiased_errorbar(ax, x, da_j2, *, marker, color, label, offset=1.0, xlog=False, ls="--"):
+    """J_u = sign(m)·sqrt(‖m‖) of the seed mean m of Ĵ² (``da_j2``, dims (x, seed)), with the image of m ± s.e. as
+    its (asymmetric) error bar: the estimator the report judges. No single seeds: a seed's J_u is not it."""
+    mean, se, _ = seed_stats(da_j2)
+    m, e = mean.values.astype(float), se.fillna(0).values.astype(float)
+
+    def ssqrt(v):
+        return np.sign(v) * np.sqrt(np.abs(v))
+
+    y = ssqrt(m)
+    xs = np.asarray(x, dtype=float) * offset if xlog else np.asarray(x, dtype=float) + (offset - 1.0)
+    ax.errorbar(xs, y, yerr=[y - ssqrt(m - e), ssqrt(m + e) - y], marker=marker, color=color, ms=6, capsize=3, lw=1.2,
+                ls=ls, mfc=color, mew=1.0, label=label)
+    return y

@@ -39,12 +39,14 @@ from vibrobed.viz.common import (
     ax_or_new,
     axes_or_new,
     errorbar_with_seeds,
+    has_unbiased,
     marker_for,
     params_text,
     plain_log,
     sampling_text,
     save,
     set_title,
+    unbiased_errorbar,
 )
 from vibrobed.viz.onsets import onsets_by_variant
 
@@ -53,24 +55,48 @@ FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls", "models")
 
 # -- Fig. 1 -------------------------------------------------------------------------
 def fig1(source, ax=None, var: str = "J"):
-    """J versus α, one curve per t_c (paper Fig. 1); mean ± se over seeds, seeds faint."""
+    """J versus α, one curve per t_c (paper Fig. 1); mean ± se over seeds, seeds faint. ``var="J2_u"``: the
+    unbiased J_u of the seed mean of Ĵ² instead (:func:`vibrobed.viz.common.unbiased_errorbar`)."""
     data = load(source)
     ds = data.ds
     ax = ax_or_new(ax, (7.0, 5.0))
     da = ds[var]
     tcs = sorted(ds["contact_time"].values.tolist(), reverse=True) if "contact_time" in da.dims else [None]
+    low = 0.0
     for i, tc in enumerate(tcs):
         one = da if tc is None else da.sel(contact_time=tc)
         label = "" if tc is None else f"t_c = {tc:g} cs"
-        errorbar_with_seeds(ax, one["alpha"].values, one, marker=marker_for(tc or 0, i), color=f"C{i}", label=label)
+        if var == "J2_u":
+            one = one.dropna("alpha", how="all")
+            y = unbiased_errorbar(ax, one["alpha"].values, one, marker=marker_for(tc or 0, i), color=f"C{i}",
+                                  label=label, ls="-")
+            low = min(low, float(np.nanmin(y)) if np.isfinite(y).any() else 0.0)
+        else:
+            errorbar_with_seeds(ax, one["alpha"].values, one, marker=marker_for(tc or 0, i), color=f"C{i}", label=label)
     ax.set_xlabel("α = A0 ω² / g")
-    ax.set_ylabel("convection strength J (Eq. 8) [cells/sample]" if var == "J" else var)
-    ax.set_ylim(bottom=0)
+    ax.set_ylabel({"J": "convection strength J (Eq. 8) [cells/sample]",
+                   "J2_u": "unbiased J_u = sign(Ĵ²)·sqrt(‖Ĵ²‖) [cells/sample]"}.get(var, var))
+    ax.set_ylim(bottom=low * 1.1 if low < 0 else 0)
+    if var == "J2_u":
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.grid(alpha=0.3)
+        ax.legend(title="J_u of the seed mean of Ĵ² (bars: its ± s.e.)", title_fontsize=7.5, fontsize=8.5)
+        set_title(ax, "Fig. 1 without the noise floor: J_u versus α", data)
+        return ax
     ax.grid(alpha=0.3)
     ax.legend(title="mean ± s.e. over seeds (faint: single seeds)", title_fontsize=7.5, fontsize=8.5)
     set_title(ax, "Fig. 1: convection strength J versus α", data)
     ax.text(0.99, 0.01, sampling_text(data), transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.4")
     return ax
+
+
+def fig1_pair(source, axes=None):
+    """Fig. 1 twice: (a) the paper's J, (b) the unbiased J_u, side by side."""
+    data = load(source)
+    axes = axes_or_new(axes, 2, (14.0, 5.2))
+    fig1(data, axes[0])
+    fig1(data, axes[1], var="J2_u")
+    return axes
 
 
 # -- Fig. 2 -------------------------------------------------------------------------
@@ -285,12 +311,19 @@ def _vs_tc(ax, data: SweepData, var: str, color="C0", marker="o"):
 
 
 def fig4_J(source, ax=None):
-    """(a) J versus t_c, log x."""
+    """(a) J versus t_c, log x; with the unbiased J_u beside it where the runs have Ĵ²."""
     data = load(source)
     ax = ax_or_new(ax)
     _vs_tc(ax, data, "J")
-    ax.set_ylim(bottom=0)
-    ax.set_ylabel("convection strength J [cells/sample]")
+    low = 0.0
+    if has_unbiased(data.ds):
+        da = data.ds["J2_u"]
+        y = unbiased_errorbar(ax, da["contact_time"].values, da, marker="D", color="C2", xlog=True, offset=1.04,
+                              label="unbiased J_u (seed mean of Ĵ² ± s.e.)")
+        low = min(0.0, float(np.nanmin(y)) if np.isfinite(y).any() else 0.0)
+        ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_ylim(bottom=low * 1.1 if low < 0 else 0)
+    ax.set_ylabel("convection strength J, J_u [cells/sample]")
     ax.set_title("(a) J versus t_c", fontsize=9.5, loc="left")
     return ax
 
@@ -449,7 +482,7 @@ def plot_sweep(directory: str | Path) -> list[Path]:
     d = Path(directory)
     data = load(d)
     name = figure_name(data)
-    draw = {"fig1": fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
+    draw = {"fig1": fig1_pair if has_unbiased(data.ds) else fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
             "onsets": onsets_by_variant, "sweep": overview}[name]
     drawn = draw(data)
     ax0 = drawn[0] if isinstance(drawn, list) else drawn
