@@ -89,6 +89,10 @@ def _floor_sentence(out: Path) -> list[str]:
     if abs(j2.mean) <= 2 * j2.se:
         return [f"Beyond the paper: at t_c = {tc:g} cs and α = 2 the bed has no mean flow (Ĵ² = {j2.text()}, within 2 "
                 f"s.e. of 0), while the paper's J = {pj.text()} there is its noise floor."]
+    if j2.mean < 0:
+        return [f"Beyond the paper: at t_c = {tc:g} cs and α = 2 the bed has no mean flow: Ĵ² = {j2.text()} is below 0, "
+                f"the signature of grains that only rattle in place (one block's flux is undone in the next), while the "
+                f"paper's J = {pj.text()} there is its noise floor."]
     return [f"Beyond the paper: at t_c = {tc:g} cs and α = 2 the mean flow is J_u = {ju_text(j2)} against the paper's "
             f"J = {pj.text()}, whose noise floor is the rest."]
 
