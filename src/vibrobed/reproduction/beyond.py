@@ -257,7 +257,7 @@ def fields_blocks(out: Path) -> list[tuple]:
         cfg = Result.load(d).config
         what = (f"α = {cfg.alpha:g}, t_c = {cfg.contact_time:g} cs, seed {cfg.seed}, {cfg.periods} periods after "
                 f"{cfg.transient}; `vibrobed run --fields --alpha {cfg.alpha:g} --tc {cfg.contact_time:g} --seed "
-                f"{cfg.seed} --out fields`")
+                f"{cfg.seed} --periods {cfg.periods} --transient {cfg.transient} --out fields`")
     return [("h2", "Beyond the paper: phase-resolved fields"),
             ("p", f"One run with `--fields` ({what}; docs/model.md, \"Observables\"): at 20 phases of the period, "
                   "the packing fraction, the granular temperature and the mean velocity, coarse-grained with a "

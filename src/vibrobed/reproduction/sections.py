@@ -202,11 +202,11 @@ def onset_blocks(out: Path, threshold: float) -> list[tuple]:
     save_onset_curve(table, out / "fig1" / "onsets.png", alphas=grids)
     return [
         ("h2", "Onsets with uncertainty"),
-        ("p", f"Claim 2's onsets on every t_c of Fig. 1, the realistic 0.001 cs included: where the seed mean of Ĵ² "
+        ("p", f"Claim 2's onsets on every t_c of Fig. 1 in this directory: where the seed mean of Ĵ² "
               f"first rises through the threshold, interpolated linearly between grid points, with the "
               f"{100 * LEVEL:.0f} % percentile interval of {N_BOOT} bootstrap resamples of the seeds (the same seeds "
-              f"at every α). A percentile interval from 12 seeds is somewhat too narrow (on synthetic beds it covered "
-              f"the true crossing in 86 % of studies with 8 seeds, against 90 % nominal). Where J_u jumps between two "
+              f"at every α). A percentile interval from few seeds is too narrow (on synthetic beds it covered the "
+              f"true crossing in about 60 % of studies with 3 seeds and 86 % with 8, against 90 % nominal). Where J_u jumps between two "
               f"grid points the interpolation across the grid interval is the larger uncertainty: the grid interval "
               f"column (grey bars in the figure) bounds it, and the bisection (the sweep `fig1-refine`: the midpoint "
               f"of that interval, run with the row's seeds, twice) narrows it. The last column is the α a further "
