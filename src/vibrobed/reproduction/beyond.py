@@ -235,8 +235,9 @@ def ramp_blocks(out: Path) -> list[tuple]:
               "steps of 0.1, 20 periods per step, the bed carried from step to step; J_u and the roll amplitude R are "
               "measured per step. The up and down onsets are the first crossings of the seed-mean J_u (and R) through "
               "their thresholds, with 90 % bootstrap intervals over seeds; the onset is hysteretic (subcritical) when "
-              "the two intervals are disjoint. These ramps were run by `vibrobed ramp --tc 0.141,0.1,0.00316 --out "
-              "ramp/` into this directory's `ramp/`, not by `vibrobed reproduce`."),
+              "the two intervals are disjoint. These ramps were run by `vibrobed ramp --tc 0.141,0.1,0.00316 "
+              "--alpha-min 0.8 --alpha-max 2.4 --step 0.1 --seeds 0-7` (seeds 0–3 at 0.00316 cs), not by `vibrobed "
+              "reproduce`; their summaries are in `ramp/`."),
         ("table", ["t_c [cs]", "seeds", "onset up (J_u)", "onset down (J_u)", "onset up (R)", "onset down (R)",
                    "hysteretic"], rows)]
     if (out / "ramp" / "ramp.png").exists():
