@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vibrobed.analysis.onsets import Onset, onset_table
+from vibrobed.analysis.onsets import Onset, grid_bracket, onset_table
 from vibrobed.analysis.stats import spearman, stat_of, stats_along
 from vibrobed.reproduction.detachment import RULE5, SIGMA_BIG, claim5
 from vibrobed.reproduction.regions import MOVING, RULE4, STILL, claim4
@@ -148,7 +148,7 @@ def onsets(ds, threshold: float | None = None, var: str | None = None) -> dict[f
 
 def _band(o: Onset, ok_at_most: float, bad_above: float, large: bool, grid_top: float) -> str:
     """Claim 2's verdict of one onset interval against its band."""
-    if o.n_seeds == 0 or not (math.isfinite(o.lo) or math.isinf(o.lo)):
+    if o.n_seeds == 0 or math.isnan(o.lo):
         return AMBIGUOUS
     lo, hi = o.lo, o.hi
     if large:  # early is good: ≤ ok, intermediate up to bad, late beyond
@@ -169,8 +169,6 @@ def claim2(ds, judge: Judge = FIXED, threshold: float | None = None) -> Verdict:
     """Onset near α ≈ 1 for large t_c, above α = 2 for the smallest t_c, judged on the onsets' intervals.
     ``ds``: Fig. 1 with its bisection points (``merged_fig1``); ``threshold``: of :func:`onset_threshold` (by
     default from ``ds``). The rule needs no margin, so ``judge`` does not change it."""
-    from vibrobed.analysis.onsets import grid_bracket
-
     if ds is None or "alpha" not in ds.dims or "contact_time" not in ds.dims:
         return no_data(2, RULE2, "the fig1 sweep (dims contact_time × alpha) is missing")
     var = measure(ds)
