@@ -14,6 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from vibrobed.analysis.stats import seed_stats
 
 REFINE = "fig1-refine"  # the sweep of the bisection points near the onsets of Fig. 1 (directory and name)
@@ -100,6 +102,11 @@ def unfinished(ds) -> str:
     asked = [x for x in st if x != "not asked"]
     done = sum(x in ("ok", "failed") for x in asked)
     return "" if done == len(asked) else f"{done} of {len(asked)} runs finished"
+
+
+def has_unbiased(ds) -> bool:
+    """Whether a sweep's runs hold the unbiased Ĵ² (``J2_u``; vibrobed 0.3.0's runs do not)."""
+    return ds is not None and "J2_u" in ds and bool(np.isfinite(ds["J2_u"].values).any())
 
 
 def merged_fig1(out: str | Path):

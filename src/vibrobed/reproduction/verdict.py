@@ -13,10 +13,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from vibrobed.analysis.stats import Stat
+from vibrobed.analysis.sweeps import has_unbiased
 from vibrobed.reproduction.rules import AMBIGUOUS
+from vibrobed.runner.convection import signed_sqrt  # J_u from a mean Ĵ²
 
 J2 = "J2_u"  # the unbiased Ĵ² [cells²/sample²]
 PAPER_J = "J"  # the paper's J [cells/sample], kept beside it
@@ -63,19 +63,12 @@ def no_data(claim: int, rule: str, what: str) -> Verdict:
 
 def measure(ds) -> str:
     """The variable a rule judges in ``ds``: Ĵ² where its runs have it, else the paper's J."""
-    if ds is not None and J2 in ds and bool(np.isfinite(ds[J2].values).any()):
-        return J2
-    return PAPER_J
+    return J2 if has_unbiased(ds) else PAPER_J
 
 
 def measure_note(var: str) -> list[str]:
     """The note a verdict carries when it was judged on the paper's J for want of Ĵ²."""
     return [] if var == J2 else ["judged on the paper's J: these runs store no block fields, so they have no Ĵ²"]
-
-
-def signed_sqrt(x: float) -> float:
-    """sign(x)·sqrt(‖x‖) (nan stays nan): J_u from a mean Ĵ²."""
-    return math.copysign(math.sqrt(abs(x)), x) if math.isfinite(x) else math.nan
 
 
 def ju_text(st: Stat, var: str = J2) -> str:

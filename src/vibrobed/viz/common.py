@@ -122,11 +122,6 @@ def plain_log(axis) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
-def has_unbiased(ds) -> bool:
-    """Whether a sweep's runs hold the unbiased Ĵ² (``J2_u``; vibrobed 0.2's runs do not)."""
-    return "J2_u" in ds and bool(np.isfinite(ds["J2_u"].values).any())
-
-
 def unbiased_errorbar(ax, x, da_j2, *, marker, color, label, offset=1.0, xlog=False, ls="--"):
     """J_u = sign(m)·sqrt(‖m‖) of the seed mean m of Ĵ² (``da_j2``, dims (x, seed)), with the image of m ± s.e. as
     its (asymmetric) error bar: the estimator the report judges. No single seeds: a seed's J_u is not it."""

@@ -32,14 +32,13 @@ import numpy as np
 from vibrobed.analysis.curves import log_crossing
 from vibrobed.analysis.mobility import mobile_fractions, run_mobile_fractions
 from vibrobed.analysis.stats import seed_stats, stat_of
-from vibrobed.analysis.sweeps import SweepData, load, mean_field
+from vibrobed.analysis.sweeps import SweepData, has_unbiased, load, mean_field
 from vibrobed.runner.convection import roll_amplitude
 from vibrobed.viz.common import (
     OTHER_MARKERS,
     ax_or_new,
     axes_or_new,
     errorbar_with_seeds,
-    has_unbiased,
     marker_for,
     params_text,
     plain_log,
