@@ -2,11 +2,11 @@
 floor; well above it, it agrees with J. Slow (16 runs of 180 periods at t_c = 0.1 cs, about a minute).
 
 Below the onset (α = 1.2 at t_c = 0.1 cs, where the onset is about 1.3–1.4) the grains rattle without a mean
-flow: each grain's displacement stays bounded, so the flux of one block is undone in the next, the block
-fields anticorrelate and Ĵ² comes out slightly negative (−0.0017 ± 0.0005 over seeds 1–8, against
-J² = 0.0002). So the check is one-sided: no positive signal (Ĵ²'s seed mean below 3 of its standard errors),
-no seed's sign-flip test below 0.5, while the paper's J stands 5 standard errors above 0 (J = 0.015 ± 0.003). At α = 0.75 the
-bed never leaves the plate and no grain crosses a cell: J = Ĵ² = 0 exactly."""
+flow: each grain's displacement stays bounded, so the flux of one block is undone in the next. Ĵ² pairs blocks
+one block apart, which share no end point, so its seed mean is consistent with 0 (within 3 of its standard
+errors), and the estimator over all pairs, which pairs neighbours too, is not: it lies below 0 by more than its
+own 3 standard errors. No seed's sign-flip test is below 0.05, while the paper's J stands well above 0. At
+α = 0.75 the bed never leaves the plate and no grain crosses a cell: J = Ĵ² = 0 exactly."""
 
 import math
 
@@ -14,12 +14,20 @@ import numpy as np
 import pytest
 
 from vibrobed import RunConfig, run
+from vibrobed.runner.convection import merge_pairs, unbiased_J2
 
 SEEDS = range(1, 9)
 
 
 def _runs(alpha):
-    return [run(RunConfig(contact_time=0.1, alpha=alpha, seed=s)).summary for s in SEEDS]
+    """The runs' summaries, each with Ĵ² over all pairs of its blocks (neighbours too) beside it."""
+    rows = []
+    for s in SEEDS:
+        r = run(RunConfig(contact_time=0.1, alpha=alpha, seed=s))
+        c = r.dataset["flux_block_samples"].values.astype(float)
+        means, _ = merge_pairs(r.dataset["flux_block"].values * c[:, None, None, None], c)
+        rows.append({**r.summary, "unbiased_all_pairs": unbiased_J2(means, gap=1)})
+    return rows
 
 
 @pytest.mark.slow
@@ -27,11 +35,14 @@ def test_below_the_onset_J2_u_shows_no_mean_flow_while_J_shows_its_floor():
     rows = _runs(1.2)
     j2 = np.array([r["J2_u"] for r in rows])
     j = np.array([r["J"] for r in rows])
-    se = j2.std(ddof=1) / math.sqrt(len(j2))
-    print(f"alpha = 1.2: J2_u = {j2.mean():.3g} +- {se:.2g}, J = {j.mean():.3g} +- {j.std(ddof=1) / math.sqrt(len(j)):.2g}")
-    assert j2.mean() < 3 * se  # no positive signal (3 standard errors of the seed mean)
-    assert all(r["J2_u_p"] >= 0.5 for r in rows)  # no seed's blocks show a mean flow
-    assert j.mean() > 4 * j.std(ddof=1) / math.sqrt(len(j))  # the paper's J: its floor, 5 standard errors above 0
+    allpairs = np.array([r["unbiased_all_pairs"] for r in rows])
+    se, se_all = (x.std(ddof=1) / math.sqrt(len(x)) for x in (j2, allpairs))
+    print(f"alpha = 1.2: J2_u = {j2.mean():.3g} +- {se:.2g} (all pairs: {allpairs.mean():.3g} +- {se_all:.2g}), "
+          f"J = {j.mean():.3g} +- {j.std(ddof=1) / math.sqrt(len(j)):.2g}")
+    assert abs(j2.mean()) < 3 * se  # no mean flow, and no bias: 3 standard errors of the seed mean
+    assert allpairs.mean() < -3 * se_all  # neighbouring blocks anticorrelate: the bias the gap removes
+    assert all(r["J2_u_p"] >= 0.05 for r in rows)  # no seed's blocks show a mean flow
+    assert j.mean() > 4 * j.std(ddof=1) / math.sqrt(len(j))  # the paper's J: its floor, well above 0
 
 
 @pytest.mark.slow

@@ -21,10 +21,32 @@ def _draws(n, blocks, mean=None, noise=1.0, seed=0):
     return base + noise * rng.standard_normal((n, blocks, *SHAPE))
 
 
-def test_J2_is_the_mean_over_distinct_block_pairs():
+def test_J2_is_the_mean_over_block_pairs_one_block_apart():
     b = _draws(1, 5)[0]
-    brute = np.mean([np.sum(b[i] * b[j]) for i, j in itertools.permutations(range(5), 2)])
-    assert cv.unbiased_J2(b) == pytest.approx(brute, rel=1e-12)
+    apart = np.mean([np.sum(b[i] * b[j]) for i, j in itertools.permutations(range(5), 2) if abs(i - j) >= 2])
+    everyone = np.mean([np.sum(b[i] * b[j]) for i, j in itertools.permutations(range(5), 2)])
+    assert cv.GAP == 2 and cv.unbiased_J2(b) == pytest.approx(apart, rel=1e-12)
+    assert cv.unbiased_J2(b, gap=1) == pytest.approx(everyone, rel=1e-12)
+    # leaving block 2 out keeps blocks 1 and 3 apart: the places in time, not the list, define neighbours
+    rest = np.delete(b, 2, axis=0)
+    kept = np.mean([np.sum(b[i] * b[j]) for i, j in itertools.permutations((0, 1, 3, 4), 2) if abs(i - j) >= 2])
+    assert cv.unbiased_J2(rest, index=np.array([0, 1, 3, 4])) == pytest.approx(kept, rel=1e-12)
+    assert math.isnan(cv.unbiased_J2(b[:2]))  # two adjacent blocks: no pair
+
+
+def test_rattling_grains_bias_all_pairs_low_and_pairs_apart_not():
+    # a grain caged at a cell boundary: its block field is a difference of bounded positions, y_(b+1) − y_b,
+    # so adjacent blocks share y_(b+1). Over all pairs E[Ĵ²] = −2 Σ_r Var y / B (the 2(B − 1) adjacent ordered
+    # pairs of the B(B − 1), each −Var y per cell); pairs one block apart share nothing, E = 0
+    rng = np.random.default_rng(13)
+    y = 0.3 * rng.standard_normal((4000, 10, *SHAPE))
+    blocks = np.diff(y, axis=1)  # B = 9
+    everyone = np.array([cv.unbiased_J2(d, gap=1) for d in blocks])
+    apart = np.array([cv.unbiased_J2(d) for d in blocks])
+    expected = -2 * np.prod(SHAPE) * 0.09 / 9
+    assert everyone.mean() == pytest.approx(expected, abs=4 * everyone.std(ddof=1) / math.sqrt(len(everyone)))
+    assert abs(apart.mean()) < 4 * apart.std(ddof=1) / math.sqrt(len(apart))
+    assert expected < -10 * apart.std(ddof=1) / math.sqrt(len(apart))  # the bias is resolved: the test can fail
 
 
 def test_no_mean_flow_gives_J2_of_mean_zero_while_J_has_a_floor():
@@ -60,7 +82,7 @@ def test_sign_flip_p_value_is_uniform_under_the_null():
 def test_jackknife_of_a_mean_is_its_standard_error():
     # the jackknife is exact for a linear estimator: the leave-one-out means give s/sqrt(B)
     x = np.random.default_rng(5).standard_normal((10, 1))
-    se = cv.jackknife(x, lambda b, w: float(np.mean(b)))
+    se = cv.jackknife(x, lambda b, w, i: float(np.mean(b)))
     assert se == pytest.approx(x.std(ddof=1) / math.sqrt(10), rel=1e-12)
 
 
@@ -105,8 +127,10 @@ def test_estimators_from_fine_blocks():
     means, c = cv.merge_pairs(sums, counts)
     assert means.shape[0] == 9 and np.all(c == 20)
     assert e["J2_u"] == pytest.approx(cv.unbiased_J2(means)) and e["J_u"] == pytest.approx(math.sqrt(e["J2_u"]))
-    assert e["J2_u_2B"] == pytest.approx(cv.unbiased_J2(sums / 10.0))
+    assert e["J2_u_2B"] == pytest.approx(cv.unbiased_J2(sums / 10.0)) and e["J2_u_gap"] == cv.GAP
     assert e["roll"] > 0 and e["roll_sem"] > 0 and e["J2_u_sem"] > 0 and 0 < e["J2_u_p"] <= 1
-    assert all(math.isnan(v) for v in cv.estimators(sums[:2], counts[:2]).values())
+    short = cv.estimators(sums[:4], counts[:4])  # 2 blocks: no pair one block apart, but a roll amplitude
+    assert all(math.isnan(short[k]) for k in ("J2_u", "J_u", "J2_u_p", "J2_u_sem")) and short["roll"] > 0
+    assert all(math.isnan(v) for k, v in cv.estimators(sums[:2], counts[:2]).items() if k != "J2_u_gap")
     counts[3] = 0  # an empty block (a run resumed from an older checkpoint): no estimate
     assert math.isnan(cv.estimators(sums, counts)["J2_u"])

@@ -76,8 +76,9 @@ def test_a_0_2_checkpoint_restores_and_finishes_bit_identically(name):
     for k in ("wall_time_s", "steps_per_s", "events_per_s", "settle_wall_s"):
         a.pop(k), b.pop(k)
     # a 0.2 checkpoint written during the measurement has no fine blocks: the unbiased J's keys stay undefined
+    # (4 periods make 2 blocks, too few for Ĵ²'s pairs one block apart in the whole run too)
     unbiased = ("J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem")
-    assert a["J2_u"] is not None and all(b.pop(k) is None for k in unbiased)
+    assert a["roll"] is not None and all(b.pop(k) is None for k in unbiased)
     assert {k: v for k, v in a.items() if k not in unbiased} == b
     assert np.array_equal(whole.sim.positions, resumed.sim.positions)
 

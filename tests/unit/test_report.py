@@ -199,12 +199,16 @@ def test_claim4_all_still_or_all_moving_is_not_reproduced():
     assert moving.verdict == NOT_REPRODUCED and moving.parts["t_c = 0.01: still below the top layer"] == NOT_REPRODUCED
 
 
-def test_claim4_counts_seeds_and_a_split_bed_stays_open():
+def test_claim4_counts_seeds_and_a_split_bed_is_intermediate():
     from vibrobed.reproduction import regions
 
     assert regions.share_verdict(12, 12)[0] == REPRODUCED and regions.share_verdict(0, 12)[0] == NOT_REPRODUCED
-    assert regions.share_verdict(6, 12)[0] == AMBIGUOUS  # two populations of seeds: more seeds could tell
+    # two populations of seeds, each established (interval within [0.05, 0.95]) and neither the majority
+    assert regions.share_verdict(6, 12)[0] == INTERMEDIATE and regions.share_verdict(3, 12)[0] == INTERMEDIATE
+    assert regions.share_verdict(9, 12)[0] == INTERMEDIATE  # 0.47–0.93: straddles 1/2
+    assert regions.share_verdict(10, 12)[0] == REPRODUCED  # 0.56–0.97
     assert regions.share_verdict(3, 3)[0] == AMBIGUOUS  # 3 of 3: the 90 % interval reaches down to 0.37
+    assert regions.share_verdict(1, 6)[0] == AMBIGUOUS  # 0.01–0.58: the minority state is not established
     lo, hi = regions.share_verdict(9, 12)[1]
     from scipy.stats import beta  # Clopper–Pearson: beta quantiles
 
@@ -213,7 +217,7 @@ def test_claim4_counts_seeds_and_a_split_bed_stays_open():
     split["lower"].loc[{"contact_time": 0.1, "seed": SEEDS12[:6]}] = 0.6  # half the seeds' lower halves flow
     v = claims.claim4(split)
     assert v.data["counts"][0.1]["lower"] == {"convects": 6, "partly": 0, "still": 6}
-    assert v.parts["t_c = 0.1: lower half still"] == AMBIGUOUS and v.verdict == AMBIGUOUS
+    assert v.parts["t_c = 0.1: lower half still"] == INTERMEDIATE and v.verdict == INTERMEDIATE
 
 
 # -- claim 5 ---------------------------------------------------------------------------------

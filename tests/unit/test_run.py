@@ -95,3 +95,25 @@ def test_compaction_taps_densify_the_rest_state():
     # the settling time reported includes the taps (20 periods at alpha = 2.5)
     period = 2 * math.pi / RunConfig(**base, alpha=2.5).omega
     assert all(t["settle_time"] >= 20 * period for t in tapped)
+
+
+def test_a_run_of_the_first_J2_is_brought_up_to_date_from_its_block_fields(tmp_path):
+    from vibrobed.runner import convection as cv
+    from vibrobed.runner.results import refresh_unbiased
+
+    r = vibrobed.run(RunConfig(**{**TINY, "periods": 12, "flux_blocks": 6}))
+    r.save(tmp_path)
+    today = json.loads((tmp_path / "summary.json").read_text())
+    assert today["J2_u_gap"] == cv.GAP and not refresh_unbiased(tmp_path)  # current: left alone
+    # the summary vibrobed 0.3.0 wrote: Ĵ² over all pairs, no J2_u_gap
+    c = r.dataset["flux_block_samples"].values.astype(float)
+    means, _ = cv.merge_pairs(r.dataset["flux_block"].values * c[:, None, None, None], c)
+    old = {**today, "J2_u": cv.unbiased_J2(means, gap=1)}
+    del old["J2_u_gap"]
+    (tmp_path / "summary.json").write_text(json.dumps(old))
+    assert refresh_unbiased(tmp_path)
+    new = json.loads((tmp_path / "summary.json").read_text())
+    assert new["unbiased_before"]["J2_u"] == old["J2_u"]
+    assert {k: v for k, v in new.items() if k != "unbiased_before"} == today  # every key as a run of today's gives
+    assert json.loads(Result.load(tmp_path).dataset.attrs["summary"]) == new
+    assert not refresh_unbiased(tmp_path)

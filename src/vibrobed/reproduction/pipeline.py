@@ -112,7 +112,7 @@ def _claim2_after_bisection(out: Path, record: dict) -> None:
         atomic_write_text(f, json.dumps(rounds, indent=2) + "\n")
 
 
-def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 4, transient: int = 1, seeds=(0, 1, 2)) -> dict:
+def tiny_specs(n_grains: int = 20, width: float = 5.0, periods: int = 6, transient: int = 1, seeds=(0, 1, 2)) -> dict:
     """The five experiments shrunk to seconds per run (for tests and smoke checks; NOT the paper's system).
 
     The α = 2 sweeps share their configs, so in one runs directory most points run once.

@@ -14,13 +14,14 @@ import math
 import numpy as np
 
 from vibrobed.analysis.mobility import MOVE_THRESHOLD_D0
-from vibrobed.reproduction.rules import AMBIGUOUS, FIXED, NOT_REPRODUCED, REPRODUCED, Judge, combine
+from vibrobed.reproduction.rules import AMBIGUOUS, FIXED, INTERMEDIATE, NOT_REPRODUCED, REPRODUCED, Judge, combine
 from vibrobed.reproduction.verdict import Verdict, no_data
 
 MOVING = 1 / 3  # a seed's region convects if more than this fraction of its grains moved > 1 d0
 STILL = 0.2  # ... and is still if less than this fraction did
 LEVEL = 0.9  # the Clopper–Pearson interval of the share of seeds in the claimed state
 MAJORITY = 0.5  # the claimed state holds when that share is above this
+BISTABLE = (0.05, 0.95)  # ... and the bed is in two states when the interval lies within this band
 
 RULE4 = (f"From the Fig. 2 runs (α = 2), per run: the fraction of grains displaced by more than "
          f"{MOVE_THRESHOLD_D0:g} d0 over the map window (10 periods), in the lower and upper half of the bed (split at "
@@ -29,7 +30,11 @@ RULE4 = (f"From the Fig. 2 runs (α = 2), per run: the fraction of grains displa
          f"{STILL:g} (one in five), and is partly mobile in between; the thresholds are our choice (the paper gives "
          f"no numbers). Per t_c and region the seeds in each state are counted. A part holds when the share of seeds "
          f"in the claimed state has a {100 * LEVEL:.0f} % Clopper–Pearson interval wholly above {MAJORITY:g} "
-         f"(reproduced), fails when it is wholly below (not reproduced), and is ambiguous otherwise. The parts: the "
+         f"(reproduced), fails when it is wholly below (not reproduced), and is intermediate when the interval "
+         f"straddles {MAJORITY:g} but lies within [{BISTABLE[0]:g}, {BISTABLE[1]:g}]: each state is then established "
+         f"in more than one seed in twenty, the bed at that t_c has two states and the paper's one picture shows one "
+         f"of them. Otherwise the part is ambiguous. No part needs a margin, so each waits for the design's last "
+         f"look. The parts: the "
          f"largest t_c of Fig. 2 (0.222 cs) convects in both halves; the middle one (0.1 cs) in the upper half with a "
          f"still lower half; the smallest (0.01 cs) is still below the top layer.")
 
@@ -43,14 +48,19 @@ def state_counts(values) -> dict[str, int]:
 
 
 def share_verdict(k: int, n: int) -> tuple[str, tuple[float, float]]:
-    """The verdict of "the claimed state is the majority" from k of n seeds in it, with its interval."""
+    """The verdict of "the claimed state is the majority" from k of n seeds in it, with its interval:
+    intermediate when both states are established but neither is the majority."""
     from scipy.stats import binomtest
 
     if n == 0:
         return AMBIGUOUS, (math.nan, math.nan)
     ci = binomtest(k, n).proportion_ci(confidence_level=LEVEL, method="exact")
     lo, hi = float(ci.low), float(ci.high)
-    return (REPRODUCED if lo > MAJORITY else NOT_REPRODUCED if hi < MAJORITY else AMBIGUOUS), (lo, hi)
+    if lo > MAJORITY:
+        return REPRODUCED, (lo, hi)
+    if hi < MAJORITY:
+        return NOT_REPRODUCED, (lo, hi)
+    return (INTERMEDIATE if BISTABLE[0] <= lo and hi <= BISTABLE[1] else AMBIGUOUS), (lo, hi)
 
 
 def _cell(c: dict[str, int]) -> str:

@@ -31,7 +31,7 @@ CONTACT_KEYS = ("t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor", "t_c_wal
 ENGINE_KEYS = ("events", "events_per_s", "tc_elastic_fraction", "rest_fraction")
 # keys of the summary, in print order (JSON output of ``vibrobed run``)
 SUMMARY_KEYS = (
-    "J", "J_mm", "J_block_sem", "J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem",
+    "J", "J_mm", "J_block_sem", "J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "J2_u_gap", "roll", "roll_sem",
     "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
     "v0", "v0_cm", "compacted", "settled", "settle_time", "flux_samples", "flux_crossings",
     "alpha", "omega", "period", "amplitude", "t_c", "eps", "K_over_m0", "D_n", "D_t", "wall_factor",
@@ -280,6 +280,36 @@ def _phase_fields(record: RunRecord) -> dict:
         "field_psi6": (zx, f["psi6"], {"units": "1", "long_name": "hexatic order |psi6| (freud), coarse-grained"}),
         "field_samples": (("phase",), pf.samples, {"long_name": "samples per phase"}),
     }
+
+
+def refresh_unbiased(directory: str | Path) -> bool:
+    """Bring a finished run's unbiased-J keys up to today's Ĵ², recomputed from its stored block fields.
+
+    vibrobed 0.3.0's first Ĵ² paired adjacent blocks too, which biases it low where grains rattle
+    (:mod:`vibrobed.runner.convection`); its summaries lack ``J2_u_gap``. Their ``J2_u``, ``J_u``,
+    ``J2_u_p``, ``J2_u_sem``, ``J2_u_2B`` and ``roll`` are recomputed from ``flux_block`` and rewritten in
+    ``summary.json`` and ``result.nc`` (each atomically; J and every other key untouched, the old values kept
+    under ``unbiased_before``). Returns True if it rewrote the run; False if the run is current or holds no
+    block fields (a run too short for blocks keeps its nan keys)."""
+    import xarray as xr
+
+    from vibrobed.runner.convection import GAP, estimators
+
+    d = Path(directory)
+    s = json.loads((d / SUMMARY_FILE).read_text())
+    if s.get("J2_u_gap") == GAP:
+        return False
+    with xr.open_dataset(d / RESULT_FILE, engine="netcdf4") as ds:
+        ds = ds.load()
+    if "flux_block" not in ds:
+        return False
+    counts = ds["flux_block_samples"].values.astype(np.float64)
+    new = {k: _jsonable(v) for k, v in estimators(ds["flux_block"].values * counts[:, None, None, None], counts).items()}
+    s = s | new | {"unbiased_before": {k: s.get(k) for k in new if k != "J2_u_gap"}}
+    ds.attrs["summary"] = json.dumps(s)
+    atomic_to_netcdf(ds, d / RESULT_FILE)
+    atomic_write_text(d / SUMMARY_FILE, json.dumps(s, indent=2) + "\n")
+    return True
 
 
 def is_finished(directory: str | Path) -> bool:

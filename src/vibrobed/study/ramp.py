@@ -94,7 +94,7 @@ def ramp_one(config: RunConfig, alphas: Sequence[float], periods_per_step: int, 
             sim.advance(nper * rest)  # the rest of the step
         av = sim.averages()
         sums, counts = block_sums(parts, flux)
-        j2 = unbiased_J2(sums / counts[:, None, None, None])
+        j2 = unbiased_J2(sums / counts[:, None, None, None], gap=1)  # its blocks are a period apart already
         v0 = math.sqrt(av["v2"])
         out["J"][i] = flux.J
         out["J2_u"][i], out["J_u"][i], out["roll"][i] = j2, signed_sqrt(j2), roll_amplitude(flux.field)

@@ -31,14 +31,14 @@ from typing import Any
 import numpy as np
 
 from vibrobed.config import FIELDS, ConfigError, RunConfig, from_mapping
-from vibrobed.runner.results import SUMMARY_FILE, atomic_write_text, is_finished
+from vibrobed.runner.results import SUMMARY_FILE, atomic_write_text, is_finished, refresh_unbiased
 
 SWEEP_FILE = "sweep.json"
 ERROR_FILE = "error.json"
 NOT_ASKED = "not asked"  # the status of a seed that a point's spec does not ask for (see SweepSpec.extra_seeds)
 PREPARED_DIR = "_prepared"  # settled beds shared by the runs of a runs directory
 NUMERIC_KEYS = (
-    "J", "J_mm", "J_block_sem", "J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem",
+    "J", "J_mm", "J_block_sem", "J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "J2_u_gap", "roll", "roll_sem",
     "sigma", "sigma_cm", "sigma_block_sem", "h_cm", "h_cm0", "h_cm_block_sem",
     "v0", "v0_cm", "steps", "steps_per_s", "wall_time_s", "t_c_wall", "eps_wall", "t_c_side_wall", "eps_side_wall",
     "omega", "dt", "events", "events_per_s", "tc_elastic_fraction", "rest_fraction",  # the last four: event engine
@@ -327,6 +327,7 @@ def gather(out: str | Path, spec: SweepSpec | None = None):
         keys[idx] = cfg.key()
         status[idx] = "missing"
         if is_finished(rd):
+            refresh_unbiased(rd)  # a run of an older Ĵ²: recomputed from its block fields
             s = json.loads((rd / SUMMARY_FILE).read_text())
             for k in NUMERIC_KEYS:
                 v = s.get(k)
