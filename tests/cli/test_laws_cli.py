@@ -21,6 +21,8 @@ def _run(*args, cwd=None):
     (["collide", "--law", "foo"], "--law"),
     (["params", "--friction", "-0.1"], "--friction"),
     (["collide", "--speed", "-1"], "speed"),
+    (["run", "--wall-friction", "-0.5"], "--wall-friction"),
+    (["collide", "--bottom-friction", "nan"], "--bottom-friction"),
 ])
 def test_bad_law_input_exits_2_with_one_line_and_writes_nothing(tmp_path, args, field):
     r = _run(*args, "--out", str(tmp_path / "o")) if args[0] == "run" else _run(*args)
@@ -37,6 +39,15 @@ def test_collide_json_reports_the_measured_contact():
     assert set(out) >= {"t_c", "eps", "dvt_over_vn", "omega"}
     assert out["eps"] == pytest.approx(0.9, rel=1e-3)
     assert out["t_c"] == pytest.approx(0.01 * 2 ** -0.2, rel=1e-3)  # t_c ∝ v^(-1/5), v_ref = 1
+
+
+def test_collide_on_a_coulomb_side_wall_reports_walton_s_sliding_limit():
+    # the side wall's own μ_w and ε_w (0.184 with the paper's wall factor 20); the pairs stay viscous
+    r = _run("collide", "--partner", "side", "--wall-friction", "0.5", "--speed", "1", "--tangential", "1", "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["sliding_limit"] == pytest.approx(0.5 * (1 + out["eps_expected"]), rel=1e-12)
+    assert out["eps_expected"] == pytest.approx(0.18429, rel=1e-4) and "mu (1 + eps)" in r.stdout
 
 
 def test_params_reports_every_partner_of_a_law():

@@ -98,3 +98,21 @@ def test_history_survives_rebuilds_and_state_bit_identically():
     twin.advance(2000)
     np.testing.assert_array_equal(sim.g, twin.g)
     np.testing.assert_array_equal(sim.get_state()["pair_hist"], twin.get_state()["pair_hist"])
+
+
+def test_coulomb_walls_keep_their_springs_through_state_bit_identically():
+    # μ_w on the side walls and the bottom with the paper's viscous pairs: the pairs keep no history, the walls
+    # keep theirs per grain and wall, and a twin made from get_state continues bit-identically
+    m = ContactModel(contact_time=0.01, wall_friction=0.5, bottom_friction=0.3)
+    assert m.wall_history and not m.has_history
+    sim = Simulation(place_grains(60, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=2e-4)
+    come_to_rest(sim, max_time=30)  # at rest: the grains on the bottom and at the side walls hold their springs
+    sim.set_container(Container.from_alpha(WIDTH, 1.1, 2.0, 1.0))
+    st = sim.get_state()
+    assert np.count_nonzero(st["wall_hist"][0]) > 3 and np.count_nonzero(st["pair_hist"]) == 0
+    twin = Simulation(sim.positions, contact=m, container=sim.container, dt=sim.dt)
+    twin.set_state(st)
+    sim.advance(2000)
+    twin.advance(2000)
+    np.testing.assert_array_equal(sim.g, twin.g)
+    np.testing.assert_array_equal(sim.get_state()["wall_hist"], twin.get_state()["wall_hist"])

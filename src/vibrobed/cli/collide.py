@@ -13,6 +13,9 @@ LAW_FLAGS = {
     "contact_law": ("--law", law_help()),
     **parameter_flags(),
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
+    "wall_friction": ("--wall-friction", "side walls' Coulomb coefficient mu_w, with a tangential spring (unset: as the "
+                      "pairs; inf: the paper's viscous wall)"),
+    "bottom_friction": ("--bottom-friction", "the bottom's Coulomb coefficient (unset: as the pairs; inf: viscous)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w)"),
 }
 

@@ -39,6 +39,9 @@ RUN_FLAGS = {
     "contact_law": ("--law", law_help()),
     **parameter_flags(),  # each law's own settings, as the law declares them
     "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
+    "wall_friction": ("--wall-friction", "side walls' Coulomb coefficient mu_w, with a tangential spring (unset: as the "
+                      "pairs; inf: the paper's viscous wall)"),
+    "bottom_friction": ("--bottom-friction", "the bottom's Coulomb coefficient (unset: as the pairs; inf: viscous)"),
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
     "engine": ("--engine", " or ".join(f"{n} ({engine_kind(n).DESCRIPTION})" for n in ENGINE_NAMES)),
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
@@ -183,10 +186,18 @@ def _fmt(v, spec=".4g") -> str:
     return "nan" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
+def _walls_text(s: dict) -> str:
+    """The walls' Coulomb coefficients where they are set (the contact record), for the summary's head line."""
+    c = s.get("contact") or {}
+    parts = [f"{label} mu = {c[k]:g}" if isinstance(c[k], int | float) else f"{label} viscous (mu = {c[k]})"
+             for k, label in (("wall_friction", "side walls"), ("bottom_friction", "bottom")) if c.get(k) is not None]
+    return "".join(", " + p for p in parts)
+
+
 def human_summary(s: dict, out: Path | None = None) -> str:
     lines = [
         f"vibrobed {s['version']}: N = {s['n_grains']}, L = {s['width_mm']:g} mm, alpha = {s['alpha']:g}, "
-        f"t_c = {s['t_c']:g} cs, eps = {s['eps']:g}, wall factor {s['wall_factor']:g}, seed {s['seed']}",
+        f"t_c = {s['t_c']:g} cs, eps = {s['eps']:g}, wall factor {s['wall_factor']:g}{_walls_text(s)}, seed {s['seed']}",
         f"  J = {_fmt(s['J'])} ± {_fmt(s['J_block_sem'], '.2g')} cells/sample  ({s['flux_samples']} samples, "
         f"{s['flux_samples_per_period']} per period, {s['flux_frame']} cells)",
         f"  unbiased: J_u = {_fmt(s.get('J_u'))} (J2_u = {_fmt(s.get('J2_u'))} ± {_fmt(s.get('J2_u_sem'), '.2g')}, "

@@ -30,10 +30,11 @@ MAX_WIDTH = 100_000.0  # [d0]; the neighbour cells and the flux field are as wid
 MAX_FLUX_CELLS = 100_000  # flux cells across the box (width / cell_size)
 
 
-def _f(default, doc, unit=None, lo=None, hi=None, lo_open=False, hi_open=False, choices=None):
+def _f(default, doc, unit=None, lo=None, hi=None, lo_open=False, hi_open=False, choices=None, inf_ok=False):
     return field(
         default=default,
-        metadata={"doc": doc, "unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open, "choices": choices},
+        metadata={"doc": doc, "unit": unit, "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open, "choices": choices,
+                  "inf_ok": inf_ok},
     )
 
 
@@ -68,6 +69,11 @@ class RunConfig:
                                    lo=0.0, lo_open=True)
     friction_coefficient: float | None = _f(None, "Coulomb friction coefficient μ with a tangential spring "
                                                   "(unset: the paper's viscous tangential law)", lo=0.0)
+    wall_friction: float | None = _f(None, "side walls' Coulomb coefficient μ_w, with a tangential spring (unset: as "
+                                           "the pairs, the paper's unbounded viscous wall without friction; inf: that "
+                                           "viscous wall whatever the pairs)", lo=0.0, inf_ok=True)
+    bottom_friction: float | None = _f(None, "the bottom's Coulomb coefficient (unset: as the pairs; inf: viscous)",
+                                       lo=0.0, inf_ok=True)
     tangential_stiffness_ratio: float = _f(2.0 / 7.0, "tangential spring K_t / normal stiffness (Coulomb friction)",
                                            lo=0.0, lo_open=True)
     rotation: bool = _f(False, "grains rotate (moment of inertia m d²/8)")
@@ -252,7 +258,7 @@ def _check(f: dataclasses.Field, value: Any) -> Any:
             value = int(value)
     else:
         value = float(value)
-        if not math.isfinite(value):
+        if not (math.isfinite(value) or (m.get("inf_ok") and value == math.inf)):
             raise ConfigError(f"{name}: must be finite ({_range_text(m)}), got {value!r}")
     lo, hi = m["lo"], m["hi"]
     if (lo is not None and (value <= lo if m["lo_open"] else value < lo)) or (

@@ -37,6 +37,9 @@ class ContactModel:
     reference_velocity : v_ref [mm/cs] of the Hertz law's (ε, t_c); a law's parameters are fields
     of the same name as in the run configuration, and the law reads those it declares.
     friction : Coulomb coefficient μ; None is the paper's purely viscous tangential law.
+    wall_friction, bottom_friction : the side walls' and the bottom's Coulomb coefficient (with the tangential
+    spring, history per grain and wall). None: as the pairs (the paper's viscous, unbounded dashpot, or μ
+    with pair friction); inf: the paper's viscous wall whatever the pairs do.
     tangential_stiffness_ratio : K_t over the normal stiffness (Coulomb friction).
     rotation : grains rotate (I = m d²/8).
     diameter_spread : w of the diameters d0 (1 ± w) (0: equal grains).
@@ -51,6 +54,8 @@ class ContactModel:
     tangential_ratio: float = 1.0
     reference_velocity: float = 1.0
     friction: float | None = None
+    wall_friction: float | None = None
+    bottom_friction: float | None = None
     tangential_stiffness_ratio: float = DEFAULT_TANGENTIAL_STIFFNESS_RATIO
     rotation: bool = False
     diameter_spread: float = 0.0
@@ -65,6 +70,10 @@ class ContactModel:
             raise ValueError("contact_time must be > 0")
         if self.friction is not None and not (math.isfinite(self.friction) and self.friction >= 0.0):
             raise ValueError("friction: the Coulomb coefficient must be finite and >= 0")
+        for name in ("wall_friction", "bottom_friction"):
+            mu = getattr(self, name)
+            if mu is not None and not mu >= 0.0:  # inf allowed: the paper's viscous wall
+                raise ValueError(f"{name}: the Coulomb coefficient must be >= 0 (inf: the viscous wall)")
         f = self.wall_tangential_factor
         if f is not None and not (math.isfinite(f) and f >= 0.0):
             raise ValueError("wall_tangential_factor: must be finite and >= 0")
@@ -88,10 +97,35 @@ class ContactModel:
     def coulomb(self) -> bool:
         return self.friction is not None
 
+    def _wall_law(self, mu: float | None) -> tuple[bool, float]:
+        if mu is None:
+            return self.coulomb, float(self.friction or 0.0)
+        return (False, 0.0) if math.isinf(mu) else (True, float(mu))
+
+    @property
+    def side_coulomb(self) -> tuple[bool, float]:
+        """(Coulomb, μ_w) of the side walls' tangential law (False: the viscous dashpot, unbounded)."""
+        return self._wall_law(self.wall_friction)
+
+    @property
+    def bottom_coulomb(self) -> tuple[bool, float]:
+        """(Coulomb, μ) of the bottom's tangential law."""
+        return self._wall_law(self.bottom_friction)
+
+    @property
+    def wall_modes(self) -> int:
+        """The walls' tangential laws for the kernels: bit 0 the side walls Coulomb, bit 1 the bottom."""
+        return int(self.side_coulomb[0]) | 2 * int(self.bottom_coulomb[0])
+
     @property
     def has_history(self) -> bool:
-        """Per-contact history to keep: the Coulomb spring, or the slot the law declares (``HISTORY``)."""
+        """Per-pair history to keep: the Coulomb spring, or the slot the law declares (``HISTORY``)."""
         return self.coulomb or bool(self.law_spec.history)
+
+    @property
+    def wall_history(self) -> bool:
+        """Per grain and wall history to keep: the pairs' reasons, or a Coulomb wall's spring."""
+        return self.has_history or self.wall_modes != 0
 
     def constants(self) -> dict[str, float]:
         """The law's kernel constants (``kn``, ``kn_wall``, ``k2_ratio``, ``cn``, ``cn_wall``, ``ct``, ``ct_wall``)."""
@@ -114,7 +148,10 @@ class ContactModel:
             out["wall_tangential_factor"] = self.wall_tangential_factor
         out.update(spec.extra_summary(c, self.wall_factor, spec.values(self)))
         out["friction"] = self.friction
-        if self.coulomb:
+        for name in ("wall_friction", "bottom_friction"):
+            if getattr(self, name) is not None:
+                out[name] = getattr(self, name)
+        if self.coulomb or self.wall_modes:
             out["tangential_stiffness_ratio"] = self.tangential_stiffness_ratio
         out["rotation"] = self.rotation
         out["diameter_spread"] = self.diameter_spread

@@ -22,7 +22,9 @@ def contact_model(config) -> ContactModel:
         law=config.contact_law, restitution=config.restitution, contact_time=config.contact_time,
         wall_factor=config.wall_factor, tangential_ratio=config.tangential_ratio,
         wall_tangential_factor=config.wall_tangential_factor, reference_velocity=config.reference_velocity,
-        friction=config.friction_coefficient, tangential_stiffness_ratio=config.tangential_stiffness_ratio,
+        friction=config.friction_coefficient,
+        wall_friction=config.wall_friction, bottom_friction=config.bottom_friction,
+        tangential_stiffness_ratio=config.tangential_stiffness_ratio,
         rotation=config.rotation, diameter_spread=config.diameter_spread, clip_normal=config.clip_normal,
     )
 

@@ -9,7 +9,8 @@ with a tangential relative speed ``tangential`` (no gravity, no shaking). Measur
   steps (error O(dt²));
 * the normal restitution ε = −v_n(after)/v_n(before) of the centres' relative velocity;
 * ``dvt_over_vn`` = (v_t before − v_t after)/v_n of the centres' relative tangential
-  velocity (> 0 when friction slows the sliding; a sliding impact gives μ (1 + ε)).
+  velocity (> 0 when friction slows the sliding; a sliding impact gives μ (1 + ε), with the partner's own μ
+  and ε: a side wall's μ_w (``wall_friction``) and ε_w, Walton's rule).
   Velocities are resolved on the axes of the impact (the initial normal and tangent),
   so an oblique pair impact, whose normal turns by about v_t t_c/d0 during the
   contact, is measured against a fixed frame;
@@ -55,6 +56,8 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
     if not math.isfinite(tangential):
         raise ValueError("tangential: must be finite [mm/cs]")
     t_exp, eps_exp = expected(model, partner, speed)
+    coulomb, mu_t = {"grain": (model.coulomb, model.friction or 0.0), "bottom": model.bottom_coulomb,
+                     "side": model.side_coulomb}[partner]
     if not math.isfinite(t_exp):
         raise ValueError("this contact is overdamped: it never rebounds")
     mu = -math.log(eps_exp) / t_exp if eps_exp > 0 else 0.0
@@ -120,5 +123,5 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
         "t_c": end - start, "eps": -vn_after / speed, "dvt_over_vn": (tangential - vt_after) / speed,
         "omega": [float(w) for w in sim.angular_velocities],
         "t_c_expected": t_exp, "eps_expected": eps_exp, "attractive_share": pull / push if push > 0 else math.nan,
-        "sliding_limit": None if model.friction is None else model.friction * (1.0 + eps_exp),
+        "sliding_limit": mu_t * (1.0 + eps_exp) if coulomb else None,
     }

@@ -35,12 +35,14 @@ def check(config) -> str | None:
         ("rotation", config.rotation, not config.rotation),
         ("diameter_spread", config.diameter_spread, config.diameter_spread == 0.0),
         ("clip_normal", config.clip_normal, not config.clip_normal),
+        ("wall_friction", config.wall_friction, config.wall_friction is None),
+        ("bottom_friction", config.bottom_friction, config.bottom_friction is None),
     ) if not ok]
     if not bad:
         return _preparation_refusal(config)
     name, v = bad[0]
     return (f"{name}: the event engine supports the paper's model only (linear law, viscous tangential "
-            f"dashpot, equal disks, no rotation, unclipped), got {name} = {v!r}")
+            f"dashpot, equal disks, no rotation, unclipped, the paper's walls), got {name} = {v!r}")
 
 
 def _preparation_refusal(config) -> str | None:

@@ -108,7 +108,7 @@ class Simulation(TimeAverages):
         self.has_history = self.model.has_history
         self._set_grains(diameters)
         self._kernels = engine.make_kernels(self.model.law_id, self.model.coulomb, self.rotation, self.poly,
-                                            self.has_history)
+                                            self.has_history, self.model.wall_modes)
         self._kernel = getattr(self._kernels, integrator)
         self._params = self._make_params()
         cap_pairs = 8 * n + 16
@@ -180,6 +180,7 @@ class Simulation(TimeAverages):
         common = dict(
             side_factor=float(self.model.wall_factor), side_factor_t=float(self.model.side_tangential_factor),
             friction=float(self.model.friction or 0.0), kt_ratio=float(self.model.tangential_stiffness_ratio),
+            side_friction=self.model.side_coulomb[1], bottom_friction=self.model.bottom_coulomb[1],
             diam=self.diameter, width=float(self.container.width), skin=self.skin,
             cutoff=self.max_diameter + self.skin, floor=0.0 if self.clip_normal else -math.inf, grav=self.gravity,
             acc_amp=0.0 if still else float(self.container.acceleration_amplitude), omega=float(self.container.omega),

@@ -35,14 +35,14 @@ from vibrobed.engines.soft.kernels.layout import ERR_OVERLAP
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def tangential(friction, p, vt, fn, gt, ks, xi):
-    """(F_t, new ξ): viscous, or Coulomb with a spring K_t = kt_ratio · ks."""
+def tangential(friction, p, vt, fn, gt, ks, xi, mu):
+    """(F_t, new ξ): viscous, or Coulomb (coefficient ``mu``) with a spring K_t = kt_ratio · ks."""
     if not friction:
         return -gt * vt, xi
     xi = xi + vt * p.dt
     kt = p.kt_ratio * ks
     ft = -kt * xi - gt * vt
-    cap = p.friction * abs(fn)
+    cap = mu * abs(fn)
     if abs(ft) > cap:
         ft = math.copysign(cap, ft)
         xi = -(ft + gt * vt) / kt
@@ -98,7 +98,7 @@ def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
         else:
             k, c, ct = k0, c0, ct0
         fn, gt, ks, h1 = law.normal(p, s - r, vn, k, c, ct, hist[1, q] if hist_on else 0.0)
-        ft, xi = tangential(friction, p, vt, fn, gt, ks, hist[0, q] if hist_on else 0.0)
+        ft, xi = tangential(friction, p, vt, fn, gt, ks, hist[0, q] if hist_on else 0.0, p.friction)
         if hist_on:
             hist[0, q] = xi
             hist[1, q] = h1
@@ -121,12 +121,15 @@ def generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, ax, az, aw, lists, grains, p):
+def generic_wall_forces(law, walls, rotation, poly, hist_on, x, z, vx, vz, om, vscale, ax, az, aw, lists, grains, p):
     """Add the wall forces of law module ``law`` on the candidates (left, right, bottom); return the contact count.
 
     Left wall: n = (−1, 0), t = (0, −1); right: n = (1, 0), t = (0, 1); bottom:
     n = (0, −1), t = (1, 0). The lateral walls multiply the normal dashpot by ``side_factor``, the
-    tangential one by ``side_factor_t``."""
+    tangential one by ``side_factor_t``. ``walls`` (compile-time): bit 0 the side walls' tangential law is
+    Coulomb with ``p.side_friction``, bit 1 the bottom's with ``p.bottom_friction``; else the viscous dashpot."""
+    side_c = (walls & 1) != 0
+    bottom_c = (walls & 2) != 0
     d0 = p.diam
     rad = grains.rad
     inv_m = grains.inv_mass
@@ -173,7 +176,11 @@ def generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om
             c *= p.side_factor
             ct *= p.side_factor_t
         fn, gt, ks, h1 = law.normal(p, d, vn, k, c, ct, whist[1, w, i] if hist_on else 0.0)
-        ft, xi = tangential(friction, p, vt, fn, gt, ks, whist[0, w, i] if hist_on else 0.0)
+        xi0 = whist[0, w, i] if hist_on else 0.0
+        if w < 2:
+            ft, xi = tangential(side_c, p, vt, fn, gt, ks, xi0, p.side_friction)
+        else:
+            ft, xi = tangential(bottom_c, p, vt, fn, gt, ks, xi0, p.bottom_friction)
         if hist_on:
             whist[0, w, i] = xi
             whist[1, w, i] = h1

@@ -102,16 +102,19 @@ def _rebuild(hist_on, x, z, p, lists, grains, report):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, paper, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, alarm, first, p, lists, grains,
-                 acc, report, npc, nw):
+def _step_forces(law, paper, friction, rotation, poly, hist_on, walls, x, z, vx, vz, om, vscale, alarm, first, p, lists,
+                 grains, acc, report, npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
     alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
     contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
     ``paper``: it is the paper's (linear) law, whose model without friction, rotation and
     polydispersity runs the passes of :mod:`.forces`; ``hist_on``: the model keeps
-    per-contact history (Coulomb friction, or a law that declares a ``HISTORY`` slot)."""
+    per-pair history (Coulomb friction, or a law that declares a ``HISTORY`` slot); ``walls``: bit 0 the side
+    walls, bit 1 the bottom are Coulomb (their history per grain and wall is kept when either is, or ``hist_on``).
+    Coulomb walls on the paper's pairs take the generic wall pass beside the fast pair pass."""
     fast = paper and not friction and not rotation and not poly
+    wall_hist = hist_on or walls != 0
     if alarm:
         classify_escape(x, z, p.width, report)
     if report[0].status != 0:
@@ -119,12 +122,14 @@ def _step_forces(law, paper, friction, rotation, poly, hist_on, x, z, vx, vz, om
     if alarm or (first and lists.stale[0] != 0):
         _rebuild(hist_on, x, z, p, lists, grains, report)
     aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
-    if fast:
+    if fast and walls == 0:
         nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
+    else:
+        nw = generic_wall_forces(law, walls, rotation, poly, wall_hist, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                 lists, grains, p)
+    if fast:
         npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
     else:
-        nw = generic_wall_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
-                                 lists, grains, p)
         npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
                                   lists, grains, p, report)
     return npc, nw
@@ -332,7 +337,7 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
@@ -357,7 +362,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
             alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -390,7 +395,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
     return run
 
 
-def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
@@ -409,7 +414,7 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
             alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
         for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
@@ -442,7 +447,7 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
     return run
 
 
-def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool):
+def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
     @njit(cache=True, error_model="numpy")
     def accelerations_at(g, vel, t, p, lists, grains, acc, report):
         """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
@@ -452,7 +457,7 @@ def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: 
         acc[1, :] = g_eff(p, t)
         om = vel[vel.shape[0] - 1]
         # as after an alarm: classify an escaped or NaN grain, else build the list
-        npc, nw = _step_forces(law, paper, friction, rotation, poly, history, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+        npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
                                p, lists, grains, acc, report, 0, 0)
         ftz_exit(old)
         _report(report, 0, npc, nw, 0, lists)
@@ -460,19 +465,24 @@ def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: 
     return accelerations_at
 
 
-def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
+def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, poly: bool, history: bool,
+                 walls: int = -1) -> SimpleNamespace:
     """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
     ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
     ``accelerations_at``. ``law``: the law's module, its name or its index in
-    :data:`~vibrobed.contact.registry.LAW_NAMES`. Compiled on first use, then cached on disk."""
+    :data:`~vibrobed.contact.registry.LAW_NAMES`; ``walls``: the walls' tangential laws
+    (:attr:`vibrobed.contact.model.ContactModel.wall_modes`; default: as the pairs). Compiled on first use,
+    then cached on disk."""
     if not isinstance(law, ModuleType):
         law = registry.law(registry.LAW_NAMES[law] if isinstance(law, int) else law).module
-    return _kernels(law, bool(friction), bool(rotation), bool(poly), bool(history))
+    if walls < 0:
+        walls = 3 if friction else 0
+    return _kernels(law, bool(friction), bool(rotation), bool(poly), bool(history), int(walls))
 
 
 @cache
-def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool) -> SimpleNamespace:
-    key = (law, law is paper_law, friction, rotation, poly, history)
+def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> SimpleNamespace:
+    key = (law, law is paper_law, friction, rotation, poly, history, walls)
     return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
                            accelerations_at=_make_accelerations(*key))
 

@@ -53,6 +53,8 @@ Params = namedtuple(
         "side_factor",  # lateral walls multiply the normal dashpot by this
         "side_factor_t",  # and the tangential dashpot by this (the paper: side_factor)
         "friction",  # Coulomb coefficient μ (0 with the viscous tangential law)
+        "side_friction",  # the side walls' Coulomb μ_w (used where the kernel's walls bit 0 is set)
+        "bottom_friction",  # the bottom's (bit 1)
         "kt_ratio",  # tangential spring / normal stiffness (Coulomb friction)
         "diam",  # reference diameter d0 [mm]
         "width",  # box width L [mm]
