@@ -25,8 +25,9 @@ def tiny(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("name", plots.FIGURES)
+@pytest.mark.parametrize("name", [f for f in plots.FIGURES if f in tiny_specs()])
 def test_each_figure_renders_png_and_pdf(tiny, name):
+    # the wall-friction map renders from a synthetic sweep (tests/unit/test_wall_friction_report.py)
     paths = plots.plot_sweep(tiny / name)
     assert [p.name for p in paths] == [f"{name}.png", f"{name}.pdf"]
     png, pdf = paths

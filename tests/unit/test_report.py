@@ -291,7 +291,8 @@ def test_report_has_a_verdict_per_claim_and_inline_figures(tiny_report):
     for k in range(1, 7):
         line = next(line for line in md.splitlines() if line.startswith(f"## Claim {k}: "))
         assert line.split(": ", 1)[1] in VERDICTS
-    assert "**Rule.**" in md and md.count("**Rule.**") == 9  # six claims, the realistic t_c, the preparation, "beyond the paper"
+    # six claims, the realistic t_c, the preparation, "beyond the paper", the wall friction
+    assert "**Rule.**" in md and md.count("**Rule.**") == 10
     for name in ("fig1", "fig2", "fig3", "fig4", "walls"):
         assert f"]({name}/{name}.png)" in md and (out / name / f"{name}.png").exists()
     html = (out / "REPORT.html").read_text()

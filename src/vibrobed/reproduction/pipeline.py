@@ -273,9 +273,11 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
                 if math.isfinite(w):
                     per_run[str(key)] = float(w)
     run_seconds = sum(per_run.values())
-    present = [n for n in [*specs, REFINE, "preparation", "preparation-onsets", "models"]
+    present = [n for n in [*specs, REFINE, "preparation", "preparation-onsets", "models", "wall-friction",
+                           "wall-friction-controls"]
                if (out / n / "sweep.nc").exists()]
-    study = {"without models": study_span(out, [n for n in present if n != "models"]), "all": study_span(out, present)}
+    study = {"without models": study_span(out, [n for n in present if n != "models" and not n.startswith("wall-friction")]),
+             "all": study_span(out, present)}
     argv = " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "vibrobed" else ""
     meta = {
         "mode": mode, "wall_time_s": wall, "started": started, "computed": computed[0], "reused": max(0, len(asked) - computed[0]),

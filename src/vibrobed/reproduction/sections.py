@@ -25,6 +25,7 @@ from vibrobed.reproduction.claims import (
 )
 from vibrobed.reproduction.render import fmt
 from vibrobed.reproduction.rules import AMBIGUOUS, K_SCAN, Judge, K
+from vibrobed.reproduction.wall_friction import wall_friction_blocks
 
 CLAIM_HEADER = 'claim (docs/report.md, "The paper\'s claims")'
 
@@ -83,7 +84,7 @@ def _wall_text(seconds: float | None) -> str:
 def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> list[tuple]:
     """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown."""
     names = [n for n in ("fig1", "fig1-refine", "fig2", "fig3", "fig4", "walls", "preparation", "preparation-onsets",
-                         "models") if (out / n).exists()]
+                         "models", "wall-friction", "wall-friction-controls") if (out / n).exists()]
     mode = meta.get("mode", "unknown")
     b: list[tuple] = [("h1", "Reproduction of Luding et al., Phys. Rev. E 50, R1762 (1994)")]
     b.append(("p", "S. Luding, E. Clément, A. Blumen, J. Rajchenbach, J. Duran, \"Onset of convection in molecular "
@@ -114,7 +115,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
         *[f"the runs behind {what} ({st['runs']} runs): computed between {st['first_start']} and {st['last_end']}, "
           f"{_wall_text(st['wall_s'])} of wall time over however many invocations built this directory, "
           f"{st['core_hours']:.2f} core-hours" for what, st in
-          (("everything but the experiment `models`", (meta.get("study") or {}).get("without models", {})),
+          (("everything but the experiments `models` and `wall-friction`", (meta.get("study") or {}).get("without models", {})),
            ("the whole directory", (meta.get("study") or {}).get("all", {}))) if st.get("runs")],
         f"vibrobed {info.get('vibrobed', '?')} (git {info.get('git_commit') or 'unknown'}), Python {info.get('python', '?')}, "
         f"numpy {info.get('numpy', '?')}, numba {info.get('numba', '?')}",
@@ -173,6 +174,7 @@ def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> li
     b += realistic_blocks(out)
     b += preparation_blocks(out)
     b += beyond_blocks(out)
+    b += wall_friction_blocks(out)
     b += ramp_blocks(out)
     b += fields_blocks(out)
     return b

@@ -23,7 +23,7 @@ FULL = dict(periods=180, transient=20)
 QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
-BEYOND = ("models", "preparation", "preparation-onsets")  # beyond the paper (not part of ``reproduce``'s five)
+BEYOND = ("models", "preparation", "preparation-onsets", "wall-friction", "wall-friction-controls")  # beyond the paper
 # t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (docs/report.md, "Settling the claims"). The full
 # Fig. 1 and Fig. 4 sweeps add it to the paper's grid; the claims are judged on the paper's grid
 # alone (their rules name its t_c), and the report gives the realistic point a section of its own.
@@ -50,6 +50,17 @@ MODELS = {
                                 "dt_fraction": 200.0},
     "walton_braun": {"contact_law": "walton_braun"},
 }
+
+
+# Wall friction against contact time (docs/report.md, "Wall friction"): the side walls' Coulomb μ_w (inf: the paper's
+# viscous wall), for the paper's viscous pairs and for frictional, rotating pairs; the controls break the rows'
+# commensurability with the box and the crystal
+WALL_FRICTIONS = [0.0, 0.1, 0.3, 0.5, 1.0, float("inf")]
+PAIR_MODELS = {
+    "viscous pairs": {},
+    "pairs mu = 0.5 + rotation": {"friction_coefficient": 0.5, "rotation": True, "dt_fraction": 200.0},
+}
+CONTROLS = {"L = 13 (1 + 1e-4) d0": {"width": 13.0 * (1 + 1e-4)}, "w = 0.05": {"diameter_spread": 0.05}}
 
 
 def experiment(name: str, quick: bool = False) -> SweepSpec:
@@ -81,4 +92,9 @@ def experiment(name: str, quick: bool = False) -> SweepSpec:
         tcs = [REALISTIC_TC, 0.01, 0.1] if quick else MODELS_CONTACT_TIMES
         return SweepSpec("models", {**base, "alpha": 2.0}, {"contact_time": tcs}, seeds, figure="models",
                          variants=MODELS)
+    if name in ("wall-friction", "wall-friction-controls"):
+        tcs = [REALISTIC_TC, 0.01, 0.1] if quick else MODELS_CONTACT_TIMES
+        mus = ([0.5, float("inf")] if quick or name == "wall-friction-controls" else WALL_FRICTIONS)
+        return SweepSpec(name, {**base, "alpha": 2.0}, {"contact_time": tcs, "wall_friction": mus}, seeds,
+                         figure="wall_friction", variants=PAIR_MODELS if name == "wall-friction" else CONTROLS)
     raise ConfigError(f"sweep: unknown experiment {name!r} (known: {', '.join(NAMES + BEYOND)}, or a TOML grid file)")

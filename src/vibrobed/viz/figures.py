@@ -48,8 +48,9 @@ from vibrobed.viz.common import (
     unbiased_errorbar,
 )
 from vibrobed.viz.onsets import onsets_by_variant
+from vibrobed.viz.wall_friction import wall_friction_map
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls", "models")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "walls", "models", "wall_friction")
 
 
 # -- Fig. 1 -------------------------------------------------------------------------
@@ -482,7 +483,7 @@ def plot_sweep(directory: str | Path) -> list[Path]:
     data = load(d)
     name = figure_name(data)
     draw = {"fig1": fig1_pair if has_unbiased(data.ds) else fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
-            "onsets": onsets_by_variant, "sweep": overview}[name]
+            "onsets": onsets_by_variant, "sweep": overview, "wall_friction": wall_friction_map}[name]
     drawn = draw(data)
     ax0 = drawn[0] if isinstance(drawn, list) else drawn
     return save(ax0.figure, d / name)

@@ -1,0 +1,80 @@
+"""The report's wall-friction section: its answer by the rules of claims 3 and 5 at μ_w = 0.5, and its map.
+
+Synthetic sweeps stand in for the runs (as in test_report.py): J_u falls with t_c or not, σ ∝ 1/t_c crosses 1
+where J rises; the spread between seeds is small, so each rule's verdict is the designed one."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from vibrobed.analysis.sweeps import SweepData
+from vibrobed.reproduction import wall_friction as wf
+from vibrobed.reproduction.rules import NOT_REPRODUCED, REPRODUCED
+from vibrobed.study.experiments import FIG4_CONTACT_TIMES, REALISTIC_TC, WALL_FRICTIONS, experiment
+
+TCS = sorted([REALISTIC_TC, *FIG4_CONTACT_TIMES])
+SEEDS = [0, 1, 2]
+
+
+def sweep(ju_of, variants=("viscous pairs", "pairs mu = 0.5 + rotation"), mus=WALL_FRICTIONS, seed=0):
+    """dims (variant, contact_time, wall_friction, seed): J2_u = ju_of(variant, t_c, μ_w)² ± 2 %, σ = 0.04/t_c."""
+    rng = np.random.default_rng(seed)
+    shape = (len(variants), len(TCS), len(mus), len(SEEDS))
+    j = np.array([[[ju_of(v, t, m) for m in mus] for t in TCS] for v in variants])
+    j2 = (j**2)[..., None] * (1 + 0.02 * rng.standard_normal(shape))
+    sigma = np.broadcast_to((0.04 / np.array(TCS))[None, :, None, None], shape) * (1 + 0.02 * rng.standard_normal(shape))
+    dims = ("variant", "contact_time", "wall_friction", "seed")
+    return xr.Dataset({"J2_u": (dims, j2), "J": (dims, np.sqrt(j2 + 0.01)), "sigma": (dims, sigma),
+                       "status": (dims, np.full(shape, "ok"))},
+                      coords={"variant": list(variants), "contact_time": TCS, "wall_friction": mus, "seed": SEEDS})
+
+
+def dies(v, t, mu):  # convection jumps on between 0.0316 and 0.0562 cs, where σ = 0.04/t_c crosses 1
+    return 0.05 if t < 0.04 else 2.0
+
+
+def test_the_experiment_spans_fig4_the_realistic_tc_and_the_walls_of_the_question():
+    spec = experiment("wall-friction")
+    assert spec.grid["wall_friction"] == WALL_FRICTIONS and math.isinf(WALL_FRICTIONS[-1])
+    assert spec.grid["contact_time"] == TCS and set(spec.variants) == {"viscous pairs", "pairs mu = 0.5 + rotation"}
+    ctl = experiment("wall-friction-controls")
+    assert ctl.grid["wall_friction"] == [0.5, math.inf] and len(ctl.variants) == 2
+    cfgs = [c for _, c in spec.points()]
+    assert len({c.key() for c in cfgs}) == len(cfgs) == 2 * len(TCS) * len(WALL_FRICTIONS) * 3
+
+
+def test_convection_that_dies_where_sigma_crosses_one_answers_yes():
+    rows, judged = wf.verdict_rows(sweep(dies))
+    assert judged == {"viscous pairs": (REPRODUCED, REPRODUCED), "pairs mu = 0.5 + rotation": (REPRODUCED, REPRODUCED)}
+    assert wf.answer(*judged["viscous pairs"]) == "yes"
+    assert sum("(judged)" in r[1] for r in rows) == 2 and len(rows) == 2 * len(WALL_FRICTIONS)
+
+
+def test_convection_that_grows_as_tc_falls_answers_no():
+    # with physical walls the bed convects more as t_c falls: claim 3's rule fails, the answer is no
+    rows, judged = wf.verdict_rows(sweep(lambda v, t, mu: 1.0 + 0.3 * math.log10(0.316 / t)))
+    assert judged["viscous pairs"][0] == NOT_REPRODUCED and wf.answer(*judged["viscous pairs"]) == "no"
+
+
+def test_the_section_says_not_yet_run_and_shows_its_rule(tmp_path):
+    blocks = wf.wall_friction_blocks(tmp_path)
+    text = " ".join(str(b[1]) for b in blocks)
+    assert "**Rule.**" in text and "Not yet run" in text and "μ_w = 0.5" in text
+
+
+def test_the_map_draws_one_row_per_pair_model(tmp_path):
+    from vibrobed.viz.common import save
+    from vibrobed.viz.wall_friction import wall_friction_map
+
+    axes = wall_friction_map(SweepData(sweep(dies)))
+    assert len(axes) == 4
+    cells = [t for t in axes[0].texts]
+    assert len(cells) == len(TCS) * len(WALL_FRICTIONS)
+    assert float(cells[-1].get_text()) == pytest.approx(2.0, rel=0.05)  # 0.316 cs, μ_w = ∞: J_u ≈ 2
+    assert [t.get_text() for t in axes[0].get_yticklabels()][-1] == "∞ (paper)"
+    assert all(p.exists() for p in save(axes[0].figure, tmp_path / "wall_friction"))
+    from vibrobed.viz.figures import figure_name
+
+    assert figure_name(SweepData(sweep(dies), spec=experiment("wall-friction"))) == "wall_friction"
