@@ -101,3 +101,18 @@ def test_coulomb_walls_hold_a_bed_less_than_the_papers_walls():
     assert coulomb["contact"]["wall_friction"] == 0.5 and "wall_friction" not in paper["contact"]
     assert coulomb["v0"] > 1.2 * paper["v0"]
     assert np.isfinite([coulomb["J"], coulomb["sigma"]]).all()
+
+
+def test_a_sticking_impact_has_the_closed_form_tangential_restitution_at_every_tc():
+    # elastic (ε = 1), no tangential dashpot, μ large: the slip g_t = v_t + ωR oscillates on the spring at
+    # ω_t = sqrt(K_t/m_t) while the contact lasts t_c = π/ω_n, so β = −g_t'/g_t = −cos(π sqrt(K_t m_n/(K m_t))),
+    # and for a disk on a flat partner m_n/m_t = 1 + mR²/I = 3: β = −cos(π sqrt(6/7)) = 0.97297. The spring is
+    # integrated to first order in dt (error 2.6/dt_fraction, measured), so at t_c/4000 the tolerance is 1e-3.
+    # The linear law has no scale but t_c: β is the same at every t_c (to round-off), as the hard-disk limit needs
+    kw = dict(restitution=1.0, tangential_ratio=0.0, friction=50.0, rotation=True, wall_factor=1.0)
+    closed = -math.cos(math.pi * math.sqrt(3 * 2 / 7))
+    fine = collide(ContactModel(contact_time=0.01, **kw), "bottom", speed=1.0, tangential=0.1, dt_fraction=4000)
+    assert fine["beta"] == pytest.approx(closed, abs=1e-3)
+    b = [collide(ContactModel(contact_time=tc, **kw), "bottom", speed=1.0, tangential=0.1)["beta"] for tc in (0.01, 1e-4)]
+    assert b[0] == pytest.approx(b[1], abs=1e-6)
+    assert collide(ContactModel(contact_time=0.01, **kw), "bottom", speed=1.0)["beta"] is None  # no slip, no β

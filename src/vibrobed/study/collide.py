@@ -15,6 +15,9 @@ with a tangential relative speed ``tangential`` (no gravity, no shaking). Measur
   so an oblique pair impact, whose normal turns by about v_t t_c/d0 during the
   contact, is measured against a fixed frame;
 * the grains' final angular velocities [rad/cs] (counter-clockwise in the x–z plane);
+* ``beta``, the tangential restitution −g_t(after)/g_t(before) of the slip of the surfaces at the contact
+  point, g_t = v_t + (ω_i R_i + ω_j R_j) (the engine's tangent, docs/contact-laws.md): 1 for a perfectly
+  rough elastic contact, −1 for no tangential force, between where friction acts (None without slip);
 * ``attractive_share``: the normal impulse that pulls (a dashpot at the end of a contact,
   where F_n = K δ + γ v_n < 0) over the one that pushes, summed step by step from the
   changes of the normal approach rate while the grains overlap (0 with ``clip_normal``,
@@ -118,10 +121,14 @@ def collide(model: ContactModel, partner: str = "grain", speed: float = 1.0, tan
     # free flight: a few steps let Gear's higher derivatives relax, then the velocities stay put
     sim.advance(20)
     _, vn_after, vt_after = overlap_and_rates(sim)
+    w = sim.angular_velocities
+    spin = (float(w.sum()) * rad) if w.size else 0.0  # (ω_i + ω_j) R of the pair, ω R of a grain on a wall
+    sign = -1.0 if partner == "side" else 1.0  # the left wall's tangent is −z
+    slip0, slip1 = sign * tangential, sign * vt_after + spin
     return {
         "partner": partner, "law": model.law, "speed": speed, "tangential": tangential, "dt": dt,
         "t_c": end - start, "eps": -vn_after / speed, "dvt_over_vn": (tangential - vt_after) / speed,
-        "omega": [float(w) for w in sim.angular_velocities],
+        "omega": [float(w) for w in sim.angular_velocities], "beta": -slip1 / slip0 if slip0 != 0.0 else None,
         "t_c_expected": t_exp, "eps_expected": eps_exp, "attractive_share": pull / push if push > 0 else math.nan,
         "sliding_limit": mu_t * (1.0 + eps_exp) if coulomb else None,
     }
