@@ -43,7 +43,8 @@ def test_collide_json_reports_the_measured_contact():
 
 def test_collide_on_a_coulomb_side_wall_reports_walton_s_sliding_limit():
     # the side wall's own μ_w and ε_w (0.184 with the paper's wall factor 20); the pairs stay viscous
-    r = _run("collide", "--partner", "side", "--wall-friction", "0.5", "--speed", "1", "--tangential", "1", "--json")
+    r = _run("collide", "--partner", "side", "--wall-friction", "0.5", "--bottom-friction", "0.5", "--rotation", "--speed",
+             "1", "--tangential", "1", "--json")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.strip().splitlines()[-1])
     assert out["sliding_limit"] == pytest.approx(0.5 * (1 + out["eps_expected"]), rel=1e-12)

@@ -23,29 +23,32 @@ from vibrobed.contact.model import ContactModel
 from vibrobed.study.collide import collide
 
 SLIDE = dict(contact_time=0.001, tangential_ratio=0.0, clip_normal=True, tangential_stiffness_ratio=50.0)
+# every test here runs one compiled variant of the kernels (Coulomb side walls and bottom, viscous pairs, rotation)
+# besides the paper's and the friction model's, which the suite compiles anyway: a cold suite compiles it once
+VARIANT = dict(rotation=True)
 
 
 @pytest.mark.parametrize("mu", [0.2, 0.5])
 def test_a_sliding_side_wall_impact_follows_walton_with_the_walls_own_eps(mu):
-    m = ContactModel(**SLIDE, wall_friction=mu)  # the pairs keep the paper's viscous law
-    assert m.side_coulomb == (True, mu) and m.bottom_coulomb == (False, 0.0) and not m.coulomb
+    m = ContactModel(**SLIDE, **VARIANT, wall_friction=mu, bottom_friction=0.3)  # the pairs keep the viscous law
+    assert m.side_coulomb == (True, mu) and m.bottom_coulomb == (True, 0.3) and not m.coulomb
     out = collide(m, "side", speed=1.0, tangential=3.0)
     assert out["eps"] < 0.6  # the side wall's own ε_w (its dashpot 20 D), not the pair's 0.9
     assert out["dvt_over_vn"] == pytest.approx(mu * (1.0 + out["eps"]), rel=2e-3)
     # the default spring lags the jump of the cap: less than the rule, by about the tenth of the contact it needs
-    soft = collide(ContactModel(**{**SLIDE, "tangential_stiffness_ratio": 2.0 / 7.0}, wall_friction=mu), "side",
-                   speed=1.0, tangential=3.0)
+    soft = collide(ContactModel(**{**SLIDE, "tangential_stiffness_ratio": 2.0 / 7.0}, **VARIANT, wall_friction=mu,
+                                bottom_friction=0.3), "side", speed=1.0, tangential=3.0)
     assert 0.8 * mu * (1.0 + soft["eps"]) < soft["dvt_over_vn"] < 0.99 * mu * (1.0 + soft["eps"])
 
 
 def test_the_bottom_has_its_own_coefficient():
-    m = ContactModel(**SLIDE, wall_friction=0.5, bottom_friction=0.2)
+    m = ContactModel(**SLIDE, **VARIANT, wall_friction=0.5, bottom_friction=0.2)
     bottom = collide(m, "bottom", speed=1.0, tangential=3.0)
     assert bottom["dvt_over_vn"] == pytest.approx(0.2 * (1.0 + bottom["eps"]), rel=2e-3)
 
 
 def test_with_rotation_the_grain_spins_up_by_the_same_impulse():
-    m = ContactModel(**SLIDE, wall_friction=0.5, rotation=True)
+    m = ContactModel(**SLIDE, wall_friction=0.5, bottom_friction=0.5, rotation=True)
     out = collide(m, "side", speed=1.0, tangential=3.0)  # slip 3 − 3 × 0.5 × 1.5 > 0: slides throughout
     dv = 0.5 * (1.0 + out["eps"])
     assert out["dvt_over_vn"] == pytest.approx(dv, rel=2e-3)
@@ -53,8 +56,9 @@ def test_with_rotation_the_grain_spins_up_by_the_same_impulse():
 
 
 def test_a_frictionless_wall_exerts_no_tangential_force_and_the_paper_wall_is_unbounded():
-    free = collide(ContactModel(contact_time=0.001, wall_friction=0.0), "side", speed=1.0, tangential=1.0)
-    assert free["dvt_over_vn"] == 0.0
+    free = collide(ContactModel(contact_time=0.001, wall_friction=0.0, bottom_friction=0.0, **VARIANT), "side",
+                   speed=1.0, tangential=1.0)
+    assert free["dvt_over_vn"] == 0.0 and free["omega"] == [0.0]
     # the paper's wall (unset, or inf): the viscous dashpot 20 D_t, unbounded, over the wall's contact time
     # t_c,w: Δv_t = v_t (1 − exp(−20 D_t t_c,w)) = 0.966 v_t, where μ_w = 0.5 would take 0.59 v_n
     for mu in (None, math.inf):
@@ -94,11 +98,11 @@ def test_a_bed_with_coulomb_walls_equals_one_whose_walls_repeat_the_pairs_coeffi
 
 def test_coulomb_walls_hold_a_bed_less_than_the_papers_walls():
     # at t_c = 0.01 cs the paper's side walls (20 D_t, unbounded) clamp the bed; walls of μ_w = 0.5 let it move:
-    # the mean velocity is larger. Seeded, and a difference of 20 % against a few % between seeds
-    base = dict(n_grains=60, width=8.0, contact_time=0.01, periods=4, transient=1, seed=2)
-    paper = run(RunConfig(**base)).summary
-    coulomb = run(RunConfig(**base, wall_friction=0.5)).summary
-    assert coulomb["contact"]["wall_friction"] == 0.5 and "wall_friction" not in paper["contact"]
+    # v0 = 1.30 against 0.74 mm/cs (seeded; the test asks for 20 % where the difference is 76 %)
+    base = dict(n_grains=60, width=8.0, contact_time=0.01, periods=4, transient=1, seed=2, rotation=True)
+    paper = run(RunConfig(**base, wall_friction=math.inf, bottom_friction=math.inf)).summary
+    coulomb = run(RunConfig(**base, wall_friction=0.5, bottom_friction=0.5)).summary
+    assert coulomb["contact"]["wall_friction"] == 0.5 and paper["contact"]["wall_friction"] == "inf"
     assert coulomb["v0"] > 1.2 * paper["v0"]
     assert np.isfinite([coulomb["J"], coulomb["sigma"]]).all()
 

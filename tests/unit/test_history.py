@@ -103,7 +103,7 @@ def test_history_survives_rebuilds_and_state_bit_identically():
 def test_coulomb_walls_keep_their_springs_through_state_bit_identically():
     # μ_w on the side walls and the bottom with the paper's viscous pairs: the pairs keep no history, the walls
     # keep theirs per grain and wall, and a twin made from get_state continues bit-identically
-    m = ContactModel(contact_time=0.01, wall_friction=0.5, bottom_friction=0.3)
+    m = ContactModel(contact_time=0.01, wall_friction=0.5, bottom_friction=0.3, rotation=True)
     assert m.wall_history and not m.has_history
     sim = Simulation(place_grains(60, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=2e-4)
     come_to_rest(sim, max_time=30)  # at rest: the grains on the bottom and at the side walls hold their springs
