@@ -11,9 +11,9 @@ back and forth, its displacement over a block is a difference of bounded positio
 displacements of two adjacent blocks share the position between them, so their product has
 expectation −Var(x) per grain. Over all pairs that leaves a negative bias ≈ −2 Σ Var/(B − 1),
 the larger the more grains rattle (and twice as large with twice the blocks). Pairs at least
-one block apart (|b − c| ≥ ``GAP`` = 2) share no end point, so
+one block apart (``GAP`` = 2 blocks between their places in time) share no end point, so
 
-    Ĵ² = Σ_{|b−c|≥2} Σ_r m_b(r)·m_c(r) / ((B − 1)(B − 2)),
+    Ĵ² = Σ_(b, c two or more blocks apart) Σ_r m_b(r)·m_c(r) / ((B − 1)(B − 2)),
 
 m̄ the mean of the block fields, has E[Ĵ²] = ‖μ‖² once the cages forget their positions over
 a block (20 periods). It can be negative: average Ĵ² over seeds (not J_u), take its error from
