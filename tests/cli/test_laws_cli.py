@@ -1,6 +1,7 @@
 """The contact-law flags and ``vibrobed collide`` from the command line."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -41,7 +42,17 @@ def test_collide_json_reports_the_measured_contact():
     assert out["t_c"] == pytest.approx(0.01 * 2 ** -0.2, rel=1e-3)  # t_c ∝ v^(-1/5), v_ref = 1
 
 
+def test_the_wall_friction_flags_reach_the_contact_model():
+    r = _run("params", "--wall-friction", "0.5", "--bottom-friction", "inf", "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout.strip().splitlines()[-1])
+    assert s["wall_friction"] == 0.5 and s["bottom_friction"] == math.inf and s["friction"] is None
+
+
+@pytest.mark.slow
 def test_collide_on_a_coulomb_side_wall_reports_walton_s_sliding_limit():
+    # slow: compiles the Coulomb-wall kernels in a subprocess (30 s of a cold suite); the same figures are
+    # checked in process by tests/physics/test_wall_friction.py
     # the side wall's own μ_w and ε_w (0.184 with the paper's wall factor 20); the pairs stay viscous
     r = _run("collide", "--partner", "side", "--wall-friction", "0.5", "--bottom-friction", "0.5", "--rotation", "--speed",
              "1", "--tangential", "1", "--json")

@@ -96,7 +96,9 @@ def test_a_bed_with_coulomb_walls_equals_one_whose_walls_repeat_the_pairs_coeffi
         assert a[k] == b[k], k
 
 
+@pytest.mark.slow
 def test_coulomb_walls_hold_a_bed_less_than_the_papers_walls():
+    # slow: the paper's walls with rotating grains are a kernel variant of their own (35 s of a cold suite)
     # at t_c = 0.01 cs the paper's side walls (20 D_t, unbounded) clamp the bed; walls of μ_w = 0.5 let it move:
     # v0 = 1.30 against 0.74 mm/cs (seeded; the test asks for 20 % where the difference is 76 %)
     base = dict(n_grains=60, width=8.0, contact_time=0.01, periods=4, transient=1, seed=2, rotation=True)

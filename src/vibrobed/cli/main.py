@@ -242,7 +242,8 @@ def cmd_params(args) -> int:
 
     cfg, model = model_from(args)
     dtf = check_settings(dt_fraction=args.dt_fraction)["dt_fraction"]
-    if cfg.contact_law != "linear" or cfg.friction_coefficient is not None or cfg.rotation:
+    if (cfg.contact_law != "linear" or cfg.friction_coefficient is not None or cfg.rotation
+            or cfg.wall_friction is not None or cfg.bottom_friction is not None):
         return _print_model(model.summary(dtf), args.json)
     from vibrobed.contact.params import ContactParameters
 
