@@ -12,6 +12,7 @@ import math
 import sys
 from pathlib import Path
 
+from vibrobed.cli.collide import LAW_FLAGS
 from vibrobed.cli.errors import EXIT_BLOWUP, EXIT_USAGE, UsageError
 from vibrobed.contact.registry import law_help, parameter_flags
 from vibrobed.engines.registry import ENGINE_NAMES, engine_kind
@@ -38,10 +39,7 @@ RUN_FLAGS = {
     "checkpoint_every": ("--checkpoint-every", "checkpoint every this many periods (default 0: about once a minute)"),
     "contact_law": ("--law", law_help()),
     **parameter_flags(),  # each law's own settings, as the law declares them
-    "friction_coefficient": ("--friction", "Coulomb friction coefficient mu (unset: the paper's viscous law)"),
-    "wall_friction": ("--wall-friction", "side walls' Coulomb coefficient mu_w, with a tangential spring (unset: as the "
-                      "pairs; inf: the paper's viscous wall)"),
-    "bottom_friction": ("--bottom-friction", "the bottom's Coulomb coefficient (unset: as the pairs; inf: viscous)"),
+    **{k: LAW_FLAGS[k] for k in ("friction_coefficient", "wall_friction", "bottom_friction")},  # as collide's
     "diameter_spread": ("--polydispersity", "w: diameters uniform in d0 (1 +- w), masses ~ d^2"),
     "engine": ("--engine", " or ".join(f"{n} ({engine_kind(n).DESCRIPTION})" for n in ENGINE_NAMES)),
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),

@@ -289,15 +289,15 @@ def refresh_unbiased(directory: str | Path) -> bool:
     (:mod:`vibrobed.runner.convection`); its summaries lack ``J2_u_gap``. Their ``J2_u``, ``J_u``,
     ``J2_u_p``, ``J2_u_sem``, ``J2_u_2B`` and ``roll`` are recomputed from ``flux_block`` and rewritten in
     ``summary.json`` and ``result.nc`` (each atomically; J and every other key untouched, the old values kept
-    under ``unbiased_before``). Returns True if it rewrote the run; False if the run is current or holds no
-    block fields (a run too short for blocks keeps its nan keys)."""
+    under ``unbiased_before``). Returns True if it rewrote the run; False if the run is current or had no Ĵ²
+    to bring up to date (a run of vibrobed 0.2, or one too short for block fields: its result is not opened)."""
     import xarray as xr
 
     from vibrobed.runner.convection import GAP, estimators
 
     d = Path(directory)
     s = json.loads((d / SUMMARY_FILE).read_text())
-    if s.get("J2_u_gap") == GAP:
+    if s.get("J2_u_gap") == GAP or s.get("J2_u") is None:  # current, or no Ĵ² (a 0.2 run, or no block fields)
         return False
     with xr.open_dataset(d / RESULT_FILE, engine="netcdf4") as ds:
         ds = ds.load()
