@@ -12,6 +12,7 @@ from pathlib import Path
 from vibrobed.analysis.stats import stat_of
 from vibrobed.analysis.sweeps import at_contact_time, merged_fig1, paper_grid, sweep_or_none, unfinished
 from vibrobed.reproduction.claims import SIGMA_BIG, claim2, claim3, claim5, onset_threshold, onsets
+from vibrobed.reproduction.realistic import REALISTIC_ALPHA_MIN, REALISTIC_MAX_SEEDS, realistic_onset
 from vibrobed.reproduction.rules import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, K, constant, greater, onset_not_earlier
 from vibrobed.reproduction.verdict import PAPER_J, ju_text, measure
 
@@ -25,9 +26,11 @@ REALISTIC_RULE = (f"The paper calls t_c ≈ 0.001 cs realistic (steel) and stops
                   f"(iii) the onset at 0.001 cs, by claim 2's onset, is no earlier than at 0.00316 cs: reproduced when "
                   f"its 90 % interval lies wholly at or above that of 0.00316 cs, not reproduced when wholly below, "
                   f"ambiguous when they overlap or neither t_c has an onset in the grid (an onset beyond the grid is an "
-                  f"interval open to +∞). The realistic point keeps its first round's 3 seeds (it feeds no claim, so "
-                  f"the adaptive rounds give it none); the 0.00316 cs side has the seeds its claims were decided with. "
-                  f"Fixed margins: read these as a first look.")
+                  f"interval open to +∞). The realistic point of (i) and (ii) keeps its first round's 3 seeds (it feeds no "
+                  f"claim, so the adaptive rounds give it none); the onset of (iii) gets seeds of its own in rounds of 3, "
+                  f"up to {REALISTIC_MAX_SEEDS}, until (iii) is decided, on Fig. 1's row from α = "
+                  f"{REALISTIC_ALPHA_MIN:g} up with its bisection's α (the third amendment); the 0.00316 cs side has the "
+                  f"seeds its claims were decided with. Fixed margins: read these as a first look.")
 
 
 def no_stronger(small, real, k: float = K) -> tuple[str, str]:
@@ -78,7 +81,7 @@ def realistic_blocks(out: Path) -> list[tuple]:
     if ready(fig1) is not None and "alpha" in fig1.dims:
         merged = merged_fig1(out)
         table = onsets(merged, onset_threshold(paper_grid(fig1))[1])
-        real = next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
+        real = realistic_onset(out) or next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
         others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
         ref_tc = min(others) if others else None
         ref = table[ref_tc] if ref_tc is not None else None
@@ -87,7 +90,7 @@ def realistic_blocks(out: Path) -> list[tuple]:
         else:
             v = onset_not_earlier(real, ref)
             rows.append([f"(iii) onset α_c: {REALISTIC_TC:g} no earlier than {ref_tc:g} cs",
-                         f"{real.text()} vs {ref.text()}", "90 % intervals", f"**{v}**"])
+                         f"{real.text()} ({real.n_seeds} seeds) vs {ref.text()} ({ref.n_seeds} seeds)", "90 % intervals", f"**{v}**"])
     elif fig1 is not None and at_contact_time(fig1, REALISTIC_TC) is None:
         rows.append(["(iii) onset α_c", f"not run: Fig. 1 in this directory has no {REALISTIC_TC:g} cs row", "—", "—"])
     else:

@@ -190,7 +190,8 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     ``out/<name>/`` on the same runs directory, a sweep with variants one variant at a time.
     Returns the path of ``REPORT.md``.
     """
-    from vibrobed.study.experiments import NAMES, experiment
+    from vibrobed.reproduction.realistic import REALISTIC_SWEEP
+    from vibrobed.study.experiments import NAMES, REALISTIC_TC, experiment
     from vibrobed.study.sweep import gather, run_configs, write_spec
     from vibrobed.viz.figures import plot_sweep
 
@@ -236,6 +237,14 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
             computed[0] += _count_finished(out / "runs") - n0
             phases["onset bisection"] = time.perf_counter() - t1 - phases["settle rounds"]
             _claim2_after_bisection(out, record)
+            if any(math.isclose(t, REALISTIC_TC) for t in specs["fig1"].grid.get("contact_time", [])):
+                from vibrobed.reproduction.realistic import add_realistic_rounds
+
+                t2 = time.perf_counter()
+                record["realistic"] = add_realistic_rounds(out, specs["fig1"], scheduler=scheduler, workers=workers,
+                                                           progress=progress)
+                computed[0] += record["realistic"]["computed"]
+                phases["realistic onset"] = time.perf_counter() - t2
     beyond_names = []
     if beyond:
         from vibrobed.study.experiments import BEYOND
@@ -264,7 +273,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
     wall = time.perf_counter() - t0
     per_run: dict[str, float] = {}  # runs shared between sweeps count once
     asked: set[str] = set()
-    for name in [*specs, *([REFINE] if adaptive_seeds else []), *beyond_names]:
+    for name in [*specs, *([REFINE, REALISTIC_SWEEP] if adaptive_seeds else []), *beyond_names]:
         ds = sweep_or_none(out, name) if (out / name).exists() else None
         if ds is not None:
             asked |= {str(k) for k, st in zip(ds["run_key"].values.ravel(), ds["status"].values.ravel())
