@@ -13,6 +13,8 @@ that vibrobed 0.2 and 0.3 share (``vibrobed.run``, ``RunConfig``, ``Simulation``
   series samples cut it), timed over 10 periods with nothing between the chunks [µs/step];
 - **run**: ``vibrobed.run`` of the default config over 10 measured periods (no transient): the
   summary's shaking rate, observers included [µs/step];
+- **generic**: as **run**, with Coulomb friction μ = 0.5 and rotation (the generic passes; dt = t_c/200,
+  as the experiment ``models`` runs it) [µs/step];
 - **event**: ``vibrobed.run`` with the event engine at t_c = 0.001 cs, 5 + 20 periods: the summary's
   collisions per second of shaking [events/s].
 """
@@ -52,12 +54,15 @@ if what == "kernel":
 elif what == "run":
     s = vibrobed.run(RunConfig(periods=10, transient=0)).summary
     print(json.dumps({"us_per_step": 1e6 / s["steps_per_s"], "J": s["J"]}))
+elif what == "generic":
+    s = vibrobed.run(RunConfig(periods=10, transient=0, friction_coefficient=0.5, rotation=True, dt_fraction=200.0)).summary
+    print(json.dumps({"us_per_step": 1e6 / s["steps_per_s"], "J": s["J"]}))
 elif what == "event":
     s = vibrobed.run(RunConfig(engine="event", contact_time=0.001, periods=20, transient=5)).summary
     print(json.dumps({"events_per_s": s["events_per_s"], "J": s["J"]}))
 """
 
-UNITS = {"kernel": "us_per_step", "run": "us_per_step", "event": "events_per_s"}
+UNITS = {"kernel": "us_per_step", "run": "us_per_step", "generic": "us_per_step", "event": "events_per_s"}
 
 
 def measure(src: str, what: str) -> dict:
@@ -73,7 +78,7 @@ def main(argv=None) -> int:
     ap.add_argument("--old-src", required=True, help="the src/ folder of the tree to compare with")
     ap.add_argument("--new-src", default=str(Path(__file__).resolve().parents[2] / "src"))
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--only", default="kernel,run,event", help="comma-separated: kernel, run, event")
+    ap.add_argument("--only", default="kernel,run,event", help="comma-separated: kernel, run, generic, event")
     a = ap.parse_args(argv)
     trees = {"old": a.old_src, "new": a.new_src}
     print(f"# old: {a.old_src}\n# new: {a.new_src}\n# {a.repeats} repeats each, alternating, after one warm-up")

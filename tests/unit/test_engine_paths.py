@@ -141,3 +141,21 @@ def test_invalid_pair_list_is_refused():
 
 def test_platform_flag_matches_machine():
     assert fpenv.HARDWARE_FTZ == (platform.machine().lower() in ("x86_64", "amd64"))
+
+
+@pytest.mark.parametrize("integrator", ["gear5", "verlet"])
+def test_an_integrator_starts_from_the_laws_accelerations(integrator):
+    # The start is the stepping kernel called with 0 steps (one force pass compiled per model): its
+    # accelerations must be the law's at the initial positions and velocities, here walls and gravity only
+    # (grains apart), against NumPy; the step and the positions do not move. Tolerance 1e-12 as above.
+    rng = np.random.default_rng(3)
+    pos = np.array([[0.9, 4.0], [WIDTH - 0.95, 6.0], [5.0, 0.97], [9.0, 8.0]])  # left, right, bottom, free
+    vel = rng.normal(0.0, 1.0, pos.shape)
+    dt = 2e-4
+    sim = Simulation(pos, vel, contact=P, container=Container(WIDTH), dt=dt, integrator=integrator)
+    want, n_walls = _numpy_wall_accel(pos, vel, sim)
+    want[:, 1] -= sim.gravity
+    got = sim.g[2, :2].T / (0.5 * dt * dt if integrator == "gear5" else 1.0)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    assert n_walls == 3 and sim.last.wall_contacts == 3 and sim.last.pair_contacts == 0
+    assert sim.step == 0 and np.array_equal(sim.positions, pos)

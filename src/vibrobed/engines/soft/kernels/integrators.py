@@ -146,6 +146,17 @@ def _report(report, step, npc, nw, done, lists):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _init_forces(acc, p, t):
+    """The start of an integrator (a kernel called with 0 steps): ``acc`` set to the field at time ``t``, and
+    an alarm, so that the one force evaluation that follows classifies an escaped or NaN grain, else builds
+    the list, at the positions ``g[0]`` and the unscaled velocities ``g[1]`` (mm/cs; the angular one last with
+    rotation). The force call is the steps' own, so each model compiles its force passes once."""
+    acc[:, :] = 0.0
+    acc[1, :] = g_eff(p, t)
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _add_sample(obs, n, sz, sv2, svx, svz, vscale):
     """Add one sample to ``obs`` from the sweep's sums over n grains of z, v², v_x, v_z
     (velocities times ``vscale`` are in mm/cs: 1/dt for Gear's scaled derivatives)."""
@@ -343,7 +354,8 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
 
         The corrector of step s and the predictor of step s + 1 run in one fused sweep over
-        the grains; wall forces (candidates only) and pair forces follow.
+        the grains; wall forces (candidates only) and pair forces follow. ``n_steps`` = 0:
+        the integrator's start instead (:func:`_init_forces`).
         """
         old = ftz_enter()
         dt = p.dt
@@ -355,15 +367,23 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
         om = g[1, g.shape[1] - 1]
         npc = 0
         nw = 0
-        geff = g_eff(p, (step0 + 1) * dt)
-        if rotation:
-            alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
+        start = n_steps == 0
+        if start:
+            alarm = _init_forces(acc, p, step0 * dt)
+            vscale = 1.0
         else:
-            alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
-        for s in range(n_steps):
+            geff = g_eff(p, (step0 + 1) * dt)
+            vscale = inv_dt
+            if rotation:
+                alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
+            else:
+                alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+        for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[1, 0], g[1, 1], om, vscale, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
+            if start:
+                break
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
                 ftz_exit(old)
@@ -398,24 +418,33 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
-        """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
+        """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps (``n_steps`` = 0: the integrator's
+        start, :func:`_init_forces`, from the velocities in ``g[1]``)."""
         old = ftz_enter()
         dt = p.dt
         ref = lists.ref
         x = g[0, 0]
         z = g[0, 1]
-        om = g[3, g.shape[1] - 1]
         npc = 0
         nw = 0
-        geff = g_eff(p, (step0 + 1) * dt)
-        if rotation:
-            alarm = _V_DRIFT_R(g, acc, ref, dt, geff, p, obs)
+        start = n_steps == 0
+        if start:
+            vel = g[1]
+            alarm = _init_forces(acc, p, step0 * dt)
         else:
-            alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
-        for s in range(n_steps):
+            vel = g[3]
+            geff = g_eff(p, (step0 + 1) * dt)
+            if rotation:
+                alarm = _V_DRIFT_R(g, acc, ref, dt, geff, p, obs)
+            else:
+                alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
+        om = vel[vel.shape[0] - 1]
+        for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, vel[0], vel[1], om, 1.0, alarm, s == 0,
                                    p, lists, grains, acc, report, npc, nw)
+            if start:
+                break
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
                 ftz_exit(old)
@@ -447,29 +476,11 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
     return run
 
 
-def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    @njit(cache=True, error_model="numpy")
-    def accelerations_at(g, vel, t, p, lists, grains, acc, report):
-        """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
-        ``vel`` holds the velocities (mm/cs; the angular one last with rotation)."""
-        old = ftz_enter()
-        acc[:, :] = 0.0
-        acc[1, :] = g_eff(p, t)
-        om = vel[vel.shape[0] - 1]
-        # as after an alarm: classify an escaped or NaN grain, else build the list
-        npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
-                               p, lists, grains, acc, report, 0, 0)
-        ftz_exit(old)
-        _report(report, 0, npc, nw, 0, lists)
-
-    return accelerations_at
-
-
 def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, poly: bool, history: bool,
                  walls: int = -1) -> SimpleNamespace:
-    """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
-    ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
-    ``accelerations_at``. ``law``: the law's module, its name or its index in
+    """The compiled kernels of one contact model: ``gear5`` and ``verlet``, each
+    ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``; ``n_steps`` = 0 starts the
+    integrator (the accelerations of the state, :func:`_init_forces`). ``law``: the law's module, its name or its index in
     :data:`~vibrobed.contact.registry.LAW_NAMES`; ``walls``: the walls' tangential laws
     (:attr:`vibrobed.contact.model.ContactModel.wall_modes`; default: as the pairs). Compiled on first use,
     then cached on disk."""
@@ -483,8 +494,7 @@ def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, po
 @cache
 def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> SimpleNamespace:
     key = (law, law is paper_law, friction, rotation, poly, history, walls)
-    return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
-                           accelerations_at=_make_accelerations(*key))
+    return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key))
 
 
 INTEGRATORS = ("gear5", "verlet")
