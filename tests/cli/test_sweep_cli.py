@@ -154,6 +154,7 @@ def test_sweep_cli_exit_1_and_lists_a_failed_point(tmp_path, capsys):
     assert load_sweep(out)["status"].values.ravel().tolist() == ["failed"]
 
 
+@pytest.mark.xdist_group("tiny_paper")  # shares the tiny reproduction's directory (see tests/unit/test_report.py)
 def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
     from vibrobed.reproduction import pipeline
 
@@ -161,13 +162,13 @@ def test_reproduce_cli_on_tiny_specs(tmp_path_factory, monkeypatch, capsys):
 
     def tiny(out, quick=False, scheduler=None, workers=None, progress=True, adaptive_seeds=False, max_seeds=12,
              beyond=False):
-        assert quick is True and workers == 2 and scheduler is None and adaptive_seeds is False and beyond is False
+        assert quick is True and workers == 1 and scheduler is None and adaptive_seeds is False and beyond is False
         fig3 = pipeline.tiny_specs()["fig3"]  # one tiny sweep: the claims without data come out ambiguous
         return real(out, specs=[fig3], workers=workers, progress=progress, mode="tiny (test)")
 
     monkeypatch.setattr(pipeline, "reproduce", tiny)
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with the unit tests: runs are reused
-    assert main(["reproduce", "--out", str(out), "--quick", "--workers", "2", "--quiet"]) == 0
+    assert main(["reproduce", "--out", str(out), "--quick", "--workers", "1", "--quiet"]) == 0
     printed = capsys.readouterr().out
     assert f"wrote {out / 'REPORT.md'}" in printed
     claims = [line.strip() for line in printed.splitlines() if line.strip().startswith("claim ")]

@@ -13,6 +13,10 @@ from vibrobed.runner.results import Result
 from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
 from vibrobed.viz import figures as plots
 
+# every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
+# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+pytestmark = pytest.mark.xdist_group("tiny_paper")
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
@@ -21,7 +25,7 @@ def tiny(tmp_path_factory):
     """The five experiments shrunk to seconds, in one directory shared by the test modules (runs are reused)."""
     out = tmp_path_factory.getbasetemp() / "tiny_paper"
     for name, spec in tiny_specs().items():
-        run_sweep(spec, out / name, runs_dir=out / "runs", progress=False, workers=2)
+        run_sweep(spec, out / name, runs_dir=out / "runs", progress=False, workers=1)
     return out
 
 

@@ -13,6 +13,10 @@ from vibrobed.analysis.stats import Stat, spearman
 from vibrobed.reproduction import beyond, claims, pipeline, render, rules
 from vibrobed.reproduction.rules import AMBIGUOUS, INTERMEDIATE, NOT_REPRODUCED, REPRODUCED, VERDICTS
 
+# every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
+# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+pytestmark = pytest.mark.xdist_group("tiny_paper")
+
 SEEDS = [0, 1, 2]
 FIG1_TC = [0.141, 0.1, 0.0316, 0.00316]
 FIG1_ALPHA = [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0, 4.0]
@@ -281,7 +285,7 @@ def test_missing_sweeps_give_ambiguous_verdicts():
 @pytest.fixture(scope="module")
 def tiny_report(tmp_path_factory):
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with the other modules: runs are reused
-    path = pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=2, progress=False, mode="tiny (test)")
+    path = pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=1, progress=False, mode="tiny (test)")
     return out, path
 
 
@@ -324,7 +328,7 @@ def test_reproduce_again_recomputes_nothing(tiny_report):
     out, _ = tiny_report
     before = (out / "verdicts.json").read_text()
     fig3 = pipeline.tiny_specs()["fig3"]  # one sweep is enough (and quick to plot)
-    pipeline.reproduce(out, specs=[fig3], workers=2, progress=False, mode="tiny (test)")
+    pipeline.reproduce(out, specs=[fig3], workers=1, progress=False, mode="tiny (test)")
     meta = json.loads((out / "reproduce.json").read_text())
     assert meta["computed"] == 0 and meta["reused"] == len(list(fig3.points()))
     assert (out / "verdicts.json").read_text() == before  # same runs, same verdicts
@@ -370,7 +374,7 @@ def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_p
                          variants=PREPARATIONS),
                SweepSpec("preparation-onsets", base, {"contact_time": [0.1], "alpha": [1.0, 3.0]}, (0, 1),
                          variants=PREPARATIONS)):
-        run_sweep(sp, tmp_path / sp.name, runs_dir=tmp_path / "runs", progress=False, workers=2)
+        run_sweep(sp, tmp_path / sp.name, runs_dir=tmp_path / "runs", progress=False, workers=1)
     blocks = beyond.preparation_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
     for r in rows:
@@ -382,7 +386,7 @@ def test_reproduce_runs_the_experiments_beyond_the_paper_variant_by_variant(tmp_
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # the first round's runs are reused
     tiny = pipeline.tiny_specs()
     models = tiny.pop("models")
-    pipeline.reproduce(out, specs={"fig4": tiny["fig4"]}, workers=2, progress=False, mode="tiny (test)",
+    pipeline.reproduce(out, specs={"fig4": tiny["fig4"]}, workers=1, progress=False, mode="tiny (test)",
                      beyond={"models": models})
     meta = json.loads((out / "reproduce.json").read_text())
     assert set(meta["phases_s"]) == {"first round", "beyond the paper"}

@@ -8,11 +8,15 @@ from vibrobed.analysis.sequential import boundary, looks
 from vibrobed.cli.main import main
 from vibrobed.reproduction import pipeline, rules, sections
 
+# every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
+# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+pytestmark = pytest.mark.xdist_group("tiny_paper")
+
 
 @pytest.fixture(scope="module")
 def settled(tmp_path_factory):
     out = tmp_path_factory.getbasetemp() / "tiny_paper"  # shared with test_report: the first round is reused
-    pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=2, progress=False, mode="tiny (test)", adaptive_seeds=True,
+    pipeline.reproduce(out, specs=pipeline.tiny_specs(), workers=1, progress=False, mode="tiny (test)", adaptive_seeds=True,
                      max_seeds=6)
     return out, json.loads((out / "settle.json").read_text()), json.loads((out / "verdicts.json").read_text())
 
