@@ -102,23 +102,37 @@ def _rebuild(hist_on, x, z, p, lists, grains, report):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, paper, friction, rotation, poly, hist_on, walls, x, z, vx, vz, om, vscale, alarm, first, p, lists,
-                 grains, acc, report, npc, nw):
+def _step_forces(law, fast, fast_walls, friction, rotation, poly, hist_on, walls, wall_hist, x, z, vx, vz, om, vscale,
+                 alarm, first, p, lists, grains, acc, report, npc, nw):
     """The force part of one step, after the sweep has set ``acc`` to the field: on an
     alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
     if needed; then wall forces on the candidates and pair forces. Returns (pair
     contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
-    ``paper``: it is the paper's (linear) law, whose model without friction, rotation and
-    polydispersity runs the passes of :mod:`.forces`; ``hist_on``: the model keeps
+    ``fast``: the paper's (linear) law without friction, rotation and polydispersity, which runs the pair pass
+    of :mod:`.forces`, and ``fast_walls`` its wall pass too (the walls as the pairs); ``hist_on``: the model keeps
     per-pair history (Coulomb friction, or a law that declares a ``HISTORY`` slot); ``walls``: bit 0 the side
-    walls, bit 1 the bottom are Coulomb (their history per grain and wall is kept when either is, or ``hist_on``).
-    Coulomb walls on the paper's pairs take the generic wall pass beside the fast pair pass."""
-    fast = paper and not friction and not rotation and not poly
-    wall_hist = hist_on or walls != 0
+    walls, bit 1 the bottom are Coulomb; ``wall_hist``: their history per grain and wall is kept (either is, or
+    ``hist_on``). Coulomb walls on the paper's pairs take the generic wall pass beside the fast pair pass.
+    The switches are the kernel's compile-time constants (:func:`_switches`): each is a branch condition of its
+    own, so that numba prunes the passes a model does not use before it types them."""
     if alarm:
         classify_escape(x, z, p.width, report)
     if report[0].status != 0:
         return npc, nw
+    if alarm or (first and lists.stale[0] != 0):
+        _rebuild(hist_on, x, z, p, lists, grains, report)
+    aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
+    if fast_walls:
+        nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
+    else:
+        nw = generic_wall_forces(law, walls, rotation, poly, wall_hist, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                 lists, grains, p)
+    if fast:
+        npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
+    else:
+        npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                  lists, grains, p, report)
+    return npc, nw
     if alarm or (first and lists.stale[0] != 0):
         _rebuild(hist_on, x, z, p, lists, grains, report)
     aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
@@ -348,7 +362,16 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
+def _switches(paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> tuple[bool, bool, bool]:
+    """(fast, fast_walls, wall_hist) of :func:`_step_forces`, decided here in Python, so that each reaches the
+    kernel as a constant of its own."""
+    fast = paper and not friction and not rotation and not poly
+    return fast, fast and walls == 0, history or walls != 0
+
+
 def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
+    fast, fast_walls, wall_hist = _switches(paper, friction, rotation, poly, history, walls)
+
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
@@ -380,8 +403,8 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
                 alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[1, 0], g[1, 1], om, vscale, alarm, s == 0,
-                                   p, lists, grains, acc, report, npc, nw)
+            npc, nw = _step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, g[1, 0],
+                                   g[1, 1], om, vscale, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
             if start:
                 break
             if report[0].status != 0:
@@ -416,6 +439,8 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 
 
 def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
+    fast, fast_walls, wall_hist = _switches(paper, friction, rotation, poly, history, walls)
+
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps (``n_steps`` = 0: the integrator's
@@ -441,8 +466,8 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
         om = vel[vel.shape[0] - 1]
         for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, vel[0], vel[1], om, 1.0, alarm, s == 0,
-                                   p, lists, grains, acc, report, npc, nw)
+            npc, nw = _step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, vel[0],
+                                   vel[1], om, 1.0, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
             if start:
                 break
             if report[0].status != 0:
