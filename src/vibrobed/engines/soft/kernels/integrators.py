@@ -51,11 +51,9 @@ from vibrobed._jit import njit
 from vibrobed.contact import registry
 from vibrobed.contact.laws import linear as paper_law
 from vibrobed.engines.soft.kernels.drive import g_eff
-from vibrobed.engines.soft.kernels.forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
+from vibrobed.engines.soft.kernels.forces import inside_box
 from vibrobed.engines.soft.kernels.fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
-from vibrobed.engines.soft.kernels.generic import carry_history, generic_pair_forces, generic_wall_forces, save_history
-from vibrobed.engines.soft.kernels.layout import ERR_CAPACITY
-from vibrobed.engines.soft.kernels.neighbours import build_pairs
+from vibrobed.engines.soft.kernels.step import start_forces, step_forces, switches
 
 TINY = 1.0e-200
 SOFT_FLUSH = not HARDWARE_FTZ  # a compile-time constant of the kernels
@@ -81,74 +79,6 @@ def _flush(v):
     return v
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _rebuild(hist_on, x, z, p, lists, grains, report):
-    """Rebuild the pair list and the wall candidates; count the rebuild. With per-contact
-    history, each contact's history follows it into the new list."""
-    n = x.size
-    m = save_history(lists, n) if hist_on else 0
-    npairs = build_pairs(x, z, p.width, p.cutoff, lists.head, lists.nxt, lists.pi, lists.pj, lists.ref)
-    if npairs > lists.pi.size:
-        r = report[0]
-        r.status = ERR_CAPACITY
-        r.grain = 0
-        npairs = lists.pi.size
-    lists.n_pairs[0] = npairs
-    lists.rebuilds[0] += 1
-    lists.stale[0] = 0
-    if hist_on:
-        carry_history(lists, n, m)
-    wall_candidates(x, z, grains.rad, p.skin, p.width, lists.cand, lists.wall_counts)
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _step_forces(law, fast, fast_walls, friction, rotation, poly, hist_on, walls, wall_hist, x, z, vx, vz, om, vscale,
-                 alarm, first, p, lists, grains, acc, report, npc, nw):
-    """The force part of one step, after the sweep has set ``acc`` to the field: on an
-    alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
-    if needed; then wall forces on the candidates and pair forces. Returns (pair
-    contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
-    ``fast``: the paper's (linear) law without friction, rotation and polydispersity, which runs the pair pass
-    of :mod:`.forces`, and ``fast_walls`` its wall pass too (the walls as the pairs); ``hist_on``: the model keeps
-    per-pair history (Coulomb friction, or a law that declares a ``HISTORY`` slot); ``walls``: bit 0 the side
-    walls, bit 1 the bottom are Coulomb; ``wall_hist``: their history per grain and wall is kept (either is, or
-    ``hist_on``). Coulomb walls on the paper's pairs take the generic wall pass beside the fast pair pass.
-    The switches are the kernel's compile-time constants (:func:`_switches`): each is a branch condition of its
-    own, so that numba prunes the passes a model does not use before it types them."""
-    if alarm:
-        classify_escape(x, z, p.width, report)
-    if report[0].status != 0:
-        return npc, nw
-    if alarm or (first and lists.stale[0] != 0):
-        _rebuild(hist_on, x, z, p, lists, grains, report)
-    aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
-    if fast_walls:
-        nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
-    else:
-        nw = generic_wall_forces(law, walls, rotation, poly, wall_hist, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
-                                 lists, grains, p)
-    if fast:
-        npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
-    else:
-        npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
-                                  lists, grains, p, report)
-    return npc, nw
-    if alarm or (first and lists.stale[0] != 0):
-        _rebuild(hist_on, x, z, p, lists, grains, report)
-    aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
-    if fast and walls == 0:
-        nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
-    else:
-        nw = generic_wall_forces(law, walls, rotation, poly, wall_hist, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
-                                 lists, grains, p)
-    if fast:
-        npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
-    else:
-        npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
-                                  lists, grains, p, report)
-    return npc, nw
-
-
 @njit(cache=True, error_model="numpy")
 def _report(report, step, npc, nw, done, lists):
     r = report[0]
@@ -157,17 +87,6 @@ def _report(report, step, npc, nw, done, lists):
     r.wall_contacts = nw
     r.done = done
     r.rebuilds = lists.rebuilds[0]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _init_forces(acc, p, t):
-    """The start of an integrator (a kernel called with 0 steps): ``acc`` set to the field at time ``t``, and
-    an alarm, so that the one force evaluation that follows classifies an escaped or NaN grain, else builds
-    the list, at the positions ``g[0]`` and the unscaled velocities ``g[1]`` (mm/cs; the angular one last with
-    rotation). The force call is the steps' own, so each model compiles its force passes once."""
-    acc[:, :] = 0.0
-    acc[1, :] = g_eff(p, t)
-    return True
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -362,15 +281,8 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 (_V_DRIFT_R, _V_KICK_DRIFT_R, _V_KICK_OBS_DRIFT_R, _V_KICK_R, _V_KICK_OBS_R) = _V[True]
 
 
-def _switches(paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> tuple[bool, bool, bool]:
-    """(fast, fast_walls, wall_hist) of :func:`_step_forces`, decided here in Python, so that each reaches the
-    kernel as a constant of its own."""
-    fast = paper and not friction and not rotation and not poly
-    return fast, fast and walls == 0, history or walls != 0
-
-
 def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    fast, fast_walls, wall_hist = _switches(paper, friction, rotation, poly, history, walls)
+    fast, fast_walls, wall_hist = switches(paper, friction, rotation, poly, history, walls)
 
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
@@ -378,7 +290,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 
         The corrector of step s and the predictor of step s + 1 run in one fused sweep over
         the grains; wall forces (candidates only) and pair forces follow. ``n_steps`` = 0:
-        the integrator's start instead (:func:`_init_forces`).
+        the integrator's start instead (:func:`.step.start_forces`).
         """
         old = ftz_enter()
         dt = p.dt
@@ -392,7 +304,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
         nw = 0
         start = n_steps == 0
         if start:
-            alarm = _init_forces(acc, p, step0 * dt)
+            alarm = start_forces(acc, p, step0 * dt)
             vscale = 1.0
         else:
             geff = g_eff(p, (step0 + 1) * dt)
@@ -403,7 +315,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
                 alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
         for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, g[1, 0],
+            npc, nw = step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, g[1, 0],
                                    g[1, 1], om, vscale, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
             if start:
                 break
@@ -439,12 +351,12 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 
 
 def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    fast, fast_walls, wall_hist = _switches(paper, friction, rotation, poly, history, walls)
+    fast, fast_walls, wall_hist = switches(paper, friction, rotation, poly, history, walls)
 
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps (``n_steps`` = 0: the integrator's
-        start, :func:`_init_forces`, from the velocities in ``g[1]``)."""
+        start, :func:`.step.start_forces`, from the velocities in ``g[1]``)."""
         old = ftz_enter()
         dt = p.dt
         ref = lists.ref
@@ -455,7 +367,7 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
         start = n_steps == 0
         if start:
             vel = g[1]
-            alarm = _init_forces(acc, p, step0 * dt)
+            alarm = start_forces(acc, p, step0 * dt)
         else:
             vel = g[3]
             geff = g_eff(p, (step0 + 1) * dt)
@@ -466,7 +378,7 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
         om = vel[vel.shape[0] - 1]
         for s in range(max(n_steps, 1)):
             step = step0 + s + 1
-            npc, nw = _step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, vel[0],
+            npc, nw = step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, vel[0],
                                    vel[1], om, 1.0, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
             if start:
                 break
@@ -505,7 +417,7 @@ def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, po
                  walls: int = -1) -> SimpleNamespace:
     """The compiled kernels of one contact model: ``gear5`` and ``verlet``, each
     ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``; ``n_steps`` = 0 starts the
-    integrator (the accelerations of the state, :func:`_init_forces`). ``law``: the law's module, its name or its index in
+    integrator (the accelerations of the state, :func:`.step.start_forces`). ``law``: the law's module, its name or its index in
     :data:`~vibrobed.contact.registry.LAW_NAMES`; ``walls``: the walls' tangential laws
     (:attr:`vibrobed.contact.model.ContactModel.wall_modes`; default: as the pairs). Compiled on first use,
     then cached on disk."""
