@@ -145,9 +145,9 @@ def test_platform_flag_matches_machine():
 
 @pytest.mark.parametrize("integrator", ["gear5", "verlet"])
 def test_an_integrator_starts_from_the_laws_accelerations(integrator):
-    # The start is the stepping kernel called with 0 steps (one force pass compiled per model): its
-    # accelerations must be the law's at the initial positions and velocities, here walls and gravity only
-    # (grains apart), against NumPy; the step and the positions do not move. Tolerance 1e-12 as above.
+    # An integrator starts from one force evaluation at its initial state: its accelerations must be the
+    # law's at the initial positions and velocities, here walls and gravity only (grains apart), against
+    # NumPy; the step and the positions do not move. Tolerance 1e-12 as above.
     rng = np.random.default_rng(3)
     pos = np.array([[0.9, 4.0], [WIDTH - 0.95, 6.0], [5.0, 0.97], [9.0, 8.0]])  # left, right, bottom, free
     vel = rng.normal(0.0, 1.0, pos.shape)

@@ -128,8 +128,8 @@ class Simulation(TimeAverages):
             if w.shape != (n,) or not np.all(np.isfinite(w)):
                 raise ValueError(f"angular_velocities must be {n} finite values")
             self.g[1, 2] = w
-        self._kernel(self.g, 0, self.step, self._params, self._lists, self._grains, self._acc, self.obs,
-                     self._report)  # 0 steps: the accelerations of the start (velocities unscaled in g[1])
+        self._kernels.accelerations_at(self.g, self.g[1], self.time, self._params, self._lists, self._grains,
+                                       self._acc, self._report)
         self._raise_on_error(self.step)
         self.g[2] = self._acc
         self.g[3] = 0.0

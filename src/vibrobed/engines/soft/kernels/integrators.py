@@ -51,9 +51,11 @@ from vibrobed._jit import njit
 from vibrobed.contact import registry
 from vibrobed.contact.laws import linear as paper_law
 from vibrobed.engines.soft.kernels.drive import g_eff
-from vibrobed.engines.soft.kernels.forces import inside_box
+from vibrobed.engines.soft.kernels.forces import classify_escape, inside_box, pair_forces, wall_candidates, wall_forces
 from vibrobed.engines.soft.kernels.fpenv import HARDWARE_FTZ, ftz_enter, ftz_exit
-from vibrobed.engines.soft.kernels.step import start_forces, step_forces, switches
+from vibrobed.engines.soft.kernels.generic import carry_history, generic_pair_forces, generic_wall_forces, save_history
+from vibrobed.engines.soft.kernels.layout import ERR_CAPACITY
+from vibrobed.engines.soft.kernels.neighbours import build_pairs
 
 TINY = 1.0e-200
 SOFT_FLUSH = not HARDWARE_FTZ  # a compile-time constant of the kernels
@@ -77,6 +79,60 @@ def _flush(v):
     if SOFT_FLUSH:
         return v if abs(v) >= TINY else 0.0
     return v
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rebuild(hist_on, x, z, p, lists, grains, report):
+    """Rebuild the pair list and the wall candidates; count the rebuild. With per-contact
+    history, each contact's history follows it into the new list."""
+    n = x.size
+    m = save_history(lists, n) if hist_on else 0
+    npairs = build_pairs(x, z, p.width, p.cutoff, lists.head, lists.nxt, lists.pi, lists.pj, lists.ref)
+    if npairs > lists.pi.size:
+        r = report[0]
+        r.status = ERR_CAPACITY
+        r.grain = 0
+        npairs = lists.pi.size
+    lists.n_pairs[0] = npairs
+    lists.rebuilds[0] += 1
+    lists.stale[0] = 0
+    if hist_on:
+        carry_history(lists, n, m)
+    wall_candidates(x, z, grains.rad, p.skin, p.width, lists.cand, lists.wall_counts)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _step_forces(law, paper, friction, rotation, poly, hist_on, walls, x, z, vx, vz, om, vscale, alarm, first, p, lists,
+                 grains, acc, report, npc, nw):
+    """The force part of one step, after the sweep has set ``acc`` to the field: on an
+    alarm classify an escaped or NaN grain (recorded in ``report``), else rebuild the list
+    if needed; then wall forces on the candidates and pair forces. Returns (pair
+    contacts, wall contacts); on an error the previous counts. ``law``: the law's module;
+    ``paper``: it is the paper's (linear) law, whose model without friction, rotation and
+    polydispersity runs the passes of :mod:`.forces`; ``hist_on``: the model keeps
+    per-pair history (Coulomb friction, or a law that declares a ``HISTORY`` slot); ``walls``: bit 0 the side
+    walls, bit 1 the bottom are Coulomb (their history per grain and wall is kept when either is, or ``hist_on``).
+    Coulomb walls on the paper's pairs take the generic wall pass beside the fast pair pass."""
+    fast = paper and not friction and not rotation and not poly
+    wall_hist = hist_on or walls != 0
+    if alarm:
+        classify_escape(x, z, p.width, report)
+    if report[0].status != 0:
+        return npc, nw
+    if alarm or (first and lists.stale[0] != 0):
+        _rebuild(hist_on, x, z, p, lists, grains, report)
+    aw = acc[acc.shape[0] - 1]  # the angular row with rotation (unused without)
+    if fast and walls == 0:
+        nw = wall_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists.cand, lists.wall_counts, p)
+    else:
+        nw = generic_wall_forces(law, walls, rotation, poly, wall_hist, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                 lists, grains, p)
+    if fast:
+        npc = pair_forces(x, z, vx, vz, vscale, acc[0], acc[1], lists, p, report)
+    else:
+        npc = generic_pair_forces(law, friction, rotation, poly, hist_on, x, z, vx, vz, om, vscale, acc[0], acc[1], aw,
+                                  lists, grains, p, report)
+    return npc, nw
 
 
 @njit(cache=True, error_model="numpy")
@@ -282,15 +338,12 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 
 
 def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    fast, fast_walls, wall_hist = switches(paper, friction, rotation, poly, history, walls)
-
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
 
         The corrector of step s and the predictor of step s + 1 run in one fused sweep over
-        the grains; wall forces (candidates only) and pair forces follow. ``n_steps`` = 0:
-        the integrator's start instead (:func:`.step.start_forces`).
+        the grains; wall forces (candidates only) and pair forces follow.
         """
         old = ftz_enter()
         dt = p.dt
@@ -302,23 +355,15 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
         om = g[1, g.shape[1] - 1]
         npc = 0
         nw = 0
-        start = n_steps == 0
-        if start:
-            alarm = start_forces(acc, p, step0 * dt)
-            vscale = 1.0
+        geff = g_eff(p, (step0 + 1) * dt)
+        if rotation:
+            alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
         else:
-            geff = g_eff(p, (step0 + 1) * dt)
-            vscale = inv_dt
-            if rotation:
-                alarm = _PREDICT_R(g, acc, ref, h2, inv_dt, geff, p, obs)
-            else:
-                alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
-        for s in range(max(n_steps, 1)):
+            alarm = GEAR_PREDICT(g, acc, ref, h2, inv_dt, geff, p, obs)
+        for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, g[1, 0],
-                                   g[1, 1], om, vscale, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
-            if start:
-                break
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[1, 0], g[1, 1], om, inv_dt, alarm, s == 0,
+                                   p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
                 ftz_exit(old)
@@ -351,37 +396,26 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 
 
 def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    fast, fast_walls, wall_hist = switches(paper, friction, rotation, poly, history, walls)
-
     @njit(cache=True, error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
-        """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps (``n_steps`` = 0: the integrator's
-        start, :func:`.step.start_forces`, from the velocities in ``g[1]``)."""
+        """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
         old = ftz_enter()
         dt = p.dt
         ref = lists.ref
         x = g[0, 0]
         z = g[0, 1]
+        om = g[3, g.shape[1] - 1]
         npc = 0
         nw = 0
-        start = n_steps == 0
-        if start:
-            vel = g[1]
-            alarm = start_forces(acc, p, step0 * dt)
+        geff = g_eff(p, (step0 + 1) * dt)
+        if rotation:
+            alarm = _V_DRIFT_R(g, acc, ref, dt, geff, p, obs)
         else:
-            vel = g[3]
-            geff = g_eff(p, (step0 + 1) * dt)
-            if rotation:
-                alarm = _V_DRIFT_R(g, acc, ref, dt, geff, p, obs)
-            else:
-                alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
-        om = vel[vel.shape[0] - 1]
-        for s in range(max(n_steps, 1)):
+            alarm = _V_DRIFT(g, acc, ref, dt, geff, p, obs)
+        for s in range(n_steps):
             step = step0 + s + 1
-            npc, nw = step_forces(law, fast, fast_walls, friction, rotation, poly, history, walls, wall_hist, x, z, vel[0],
-                                   vel[1], om, 1.0, alarm, s == 0, p, lists, grains, acc, report, npc, nw)
-            if start:
-                break
+            npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, x, z, g[3, 0], g[3, 1], om, 1.0, alarm, s == 0,
+                                   p, lists, grains, acc, report, npc, nw)
             if report[0].status != 0:
                 _report(report, step, npc, nw, s, lists)
                 ftz_exit(old)
@@ -413,11 +447,29 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
     return run
 
 
+def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
+    @njit(cache=True, error_model="numpy")
+    def accelerations_at(g, vel, t, p, lists, grains, acc, report):
+        """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
+        ``vel`` holds the velocities (mm/cs; the angular one last with rotation)."""
+        old = ftz_enter()
+        acc[:, :] = 0.0
+        acc[1, :] = g_eff(p, t)
+        om = vel[vel.shape[0] - 1]
+        # as after an alarm: classify an escaped or NaN grain, else build the list
+        npc, nw = _step_forces(law, paper, friction, rotation, poly, history, walls, g[0, 0], g[0, 1], vel[0], vel[1], om, 1.0, True, True,
+                               p, lists, grains, acc, report, 0, 0)
+        ftz_exit(old)
+        _report(report, 0, npc, nw, 0, lists)
+
+    return accelerations_at
+
+
 def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, poly: bool, history: bool,
                  walls: int = -1) -> SimpleNamespace:
-    """The compiled kernels of one contact model: ``gear5`` and ``verlet``, each
-    ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``; ``n_steps`` = 0 starts the
-    integrator (the accelerations of the state, :func:`.step.start_forces`). ``law``: the law's module, its name or its index in
+    """The compiled kernels of one contact model: ``gear5``, ``verlet`` (each
+    ``run(g, n_steps, step0, params, lists, grains, acc, obs, report)``) and
+    ``accelerations_at``. ``law``: the law's module, its name or its index in
     :data:`~vibrobed.contact.registry.LAW_NAMES`; ``walls``: the walls' tangential laws
     (:attr:`vibrobed.contact.model.ContactModel.wall_modes`; default: as the pairs). Compiled on first use,
     then cached on disk."""
@@ -431,7 +483,8 @@ def make_kernels(law: ModuleType | str | int, friction: bool, rotation: bool, po
 @cache
 def _kernels(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> SimpleNamespace:
     key = (law, law is paper_law, friction, rotation, poly, history, walls)
-    return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key))
+    return SimpleNamespace(gear5=_make_gear_run(*key), verlet=_make_verlet_run(*key),
+                           accelerations_at=_make_accelerations(*key))
 
 
 INTEGRATORS = ("gear5", "verlet")
