@@ -14,7 +14,7 @@ from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
 from vibrobed.viz import figures as plots
 
 # every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
-# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+# worker (--dist loadgroup), so the reproduction is made once, not once per worker
 pytestmark = pytest.mark.xdist_group("tiny_paper")
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

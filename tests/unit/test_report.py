@@ -14,7 +14,7 @@ from vibrobed.reproduction import beyond, claims, pipeline, render, rules
 from vibrobed.reproduction.rules import AMBIGUOUS, INTERMEDIATE, NOT_REPRODUCED, REPRODUCED, VERDICTS
 
 # every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
-# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+# worker (--dist loadgroup), so the reproduction is made once, not once per worker
 pytestmark = pytest.mark.xdist_group("tiny_paper")
 
 SEEDS = [0, 1, 2]

@@ -9,7 +9,7 @@ from vibrobed.cli.main import main
 from vibrobed.reproduction import pipeline, rules, sections
 
 # every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
-# worker (--dist loadgroup), so the reproduction and its kernels are made once, not once per worker
+# worker (--dist loadgroup), so the reproduction is made once, not once per worker
 pytestmark = pytest.mark.xdist_group("tiny_paper")
 
 
