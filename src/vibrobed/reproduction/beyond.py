@@ -10,9 +10,9 @@ import math
 from pathlib import Path
 
 from vibrobed.analysis.stats import stat_of
-from vibrobed.analysis.sweeps import at_contact_time, merged_fig1, paper_grid, sweep_or_none, unfinished
+from vibrobed.analysis.sweeps import at_contact_time, paper_grid, sweep_or_none, unfinished
 from vibrobed.reproduction.claims import SIGMA_BIG, claim2, claim3, claim5, onset_threshold, onsets
-from vibrobed.reproduction.realistic import REALISTIC_ALPHA_MIN, REALISTIC_MAX_SEEDS, realistic_onset
+from vibrobed.reproduction.realistic import REALISTIC_ALPHA_MIN, REALISTIC_MAX_SEEDS, fig1_onsets, realistic_onset, reference_onset
 from vibrobed.reproduction.rules import AMBIGUOUS, NOT_REPRODUCED, REPRODUCED, K, constant, greater, onset_not_earlier
 from vibrobed.reproduction.verdict import PAPER_J, ju_text, measure
 
@@ -79,12 +79,9 @@ def realistic_blocks(out: Path) -> list[tuple]:
     else:
         rows += [["(i) J(α = 2)", "not yet run", "—", "—"], [f"(ii) σ > {SIGMA_BIG:g}", "not yet run", "—", "—"]]
     if ready(fig1) is not None and "alpha" in fig1.dims:
-        merged = merged_fig1(out)
-        table = onsets(merged, onset_threshold(paper_grid(fig1))[1])
+        table = fig1_onsets(out)
         real = realistic_onset(out) or next((o for t, o in table.items() if math.isclose(t, REALISTIC_TC)), None)
-        others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
-        ref_tc = min(others) if others else None
-        ref = table[ref_tc] if ref_tc is not None else None
+        ref_tc, ref = reference_onset(table) or (None, None)
         if real is None or ref is None or real.n_seeds == 0 or ref.n_seeds == 0:
             rows.append(["(iii) onset α_c", "not yet run", "—", "—"])
         else:

@@ -71,18 +71,24 @@ def realistic_onset(out: str | Path):
     return None if o is None or at_contact_time(ds, REALISTIC_TC) is None else o
 
 
-def reference_onset(out: str | Path):
-    """(t_c, onset) of the paper's smallest t_c, from Fig. 1 with its bisection, as extrapolation (iii) compares."""
+def fig1_onsets(out: str | Path) -> dict | None:
+    """Claim 2's onsets {t_c: onset} of Fig. 1 with its bisection, with the threshold of Fig. 1's paper grid, or
+    None where Fig. 1 has not been gathered with its α grid."""
     from vibrobed.analysis.sweeps import merged_fig1, paper_grid, sweep_or_none
     from vibrobed.reproduction.claims import onset_threshold, onsets
-    from vibrobed.study.experiments import REALISTIC_TC
 
-    out = Path(out)
     fig1 = sweep_or_none(out, "fig1")
     if fig1 is None or "alpha" not in fig1.dims:
         return None
-    table = onsets(merged_fig1(out), onset_threshold(paper_grid(fig1))[1])
-    others = [t for t in table if not math.isclose(t, REALISTIC_TC)]
+    return onsets(merged_fig1(out), onset_threshold(paper_grid(fig1))[1])
+
+
+def reference_onset(table: dict | None):
+    """(t_c, onset) of the paper's smallest t_c in a table of :func:`fig1_onsets`, as extrapolation (iii)
+    compares; None without one."""
+    from vibrobed.study.experiments import REALISTIC_TC
+
+    others = [t for t in table or {} if not math.isclose(t, REALISTIC_TC)]
     return (min(others), table[min(others)]) if others else None
 
 
@@ -98,7 +104,7 @@ def add_realistic_rounds(out: str | Path, fig1_spec, *, max_seeds: int = REALIST
 
     out = Path(out)
     alphas = realistic_alphas(out, fig1_spec)
-    ref = reference_onset(out)
+    ref = reference_onset(fig1_onsets(out))
     if ref is None:
         raise ValueError(f"{out}: the realistic onset's rounds need Fig. 1 (with its bisection) gathered first")
     ref_tc, ref_onset = ref
