@@ -65,15 +65,19 @@ def test_hertz_contact_time_scales_as_v_to_the_minus_one_fifth():
     assert s["t_c_wall"] / s["t_c"] == pytest.approx(2 ** 0.2, rel=1e-9)
 
 
+# with rotation the rule is the same while the contact slides throughout (the slip changes by 3 Δv_t for a disk,
+# at most 3 × 0.5 × 1.9 < 3 here); without rotation the friction model is a kernel variant that the rest of the
+# default suite does not compile (about 20 CPU-s of a cold suite), so that run is marked slow
+@pytest.mark.parametrize("rotation", [True, pytest.param(False, marks=pytest.mark.slow)])
 @pytest.mark.parametrize("partner,tol", [("bottom", 2e-3), ("grain", 5e-3)])
 @pytest.mark.parametrize("mu", [0.2, 0.5])
-def test_sliding_impact_changes_tangential_velocity_by_mu_one_plus_eps(partner, tol, mu):
-    m = ContactModel(contact_time=0.001, friction=mu, tangential_ratio=0.0, clip_normal=True)
+def test_sliding_impact_changes_tangential_velocity_by_mu_one_plus_eps(partner, tol, mu, rotation):
+    m = ContactModel(contact_time=0.001, friction=mu, tangential_ratio=0.0, clip_normal=True, rotation=rotation)
     out = collide(m, partner, speed=1.0, tangential=3.0)
     assert out["dvt_over_vn"] == pytest.approx(mu * (1.0 + out["eps"]), rel=tol)
     # without the cap (μ large) the contact sticks: the change is then set by the spring, not μ
-    stuck = collide(ContactModel(contact_time=0.001, friction=50.0, tangential_ratio=0.0, clip_normal=True),
-                    partner, speed=1.0, tangential=3.0)
+    stuck = collide(ContactModel(contact_time=0.001, friction=50.0, tangential_ratio=0.0, clip_normal=True,
+                                 rotation=rotation), partner, speed=1.0, tangential=3.0)
     assert stuck["dvt_over_vn"] < 50.0 * (1.0 + stuck["eps"]) / 10
 
 

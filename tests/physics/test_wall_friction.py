@@ -23,20 +23,23 @@ from vibrobed.contact.model import ContactModel
 from vibrobed.study.collide import collide
 
 SLIDE = dict(contact_time=0.001, tangential_ratio=0.0, clip_normal=True, tangential_stiffness_ratio=50.0)
-# every test here runs one compiled variant of the kernels (Coulomb side walls and bottom, viscous pairs, rotation)
-# besides the paper's and the friction model's, which the suite compiles anyway: a cold suite compiles it once
-VARIANT = dict(rotation=True)
+# every test here runs the kernels of the friction model (pairs of μ = 0.5, rotation, Coulomb walls), which the
+# suite compiles anyway: one grain meets no other, so the pairs' law never enters. The viscous pairs with Coulomb
+# walls are a kernel variant of their own (about 25 CPU-s of a cold suite): their run is marked slow
+VARIANT = dict(friction=0.5, rotation=True)
+VISCOUS_PAIRS = pytest.param(dict(rotation=True), marks=pytest.mark.slow, id="viscous-pairs")
 
 
+@pytest.mark.parametrize("pairs", [VARIANT, VISCOUS_PAIRS])
 @pytest.mark.parametrize("mu", [0.2, 0.5])
-def test_a_sliding_side_wall_impact_follows_walton_with_the_walls_own_eps(mu):
-    m = ContactModel(**SLIDE, **VARIANT, wall_friction=mu, bottom_friction=0.3)  # the pairs keep the viscous law
-    assert m.side_coulomb == (True, mu) and m.bottom_coulomb == (True, 0.3) and not m.coulomb
+def test_a_sliding_side_wall_impact_follows_walton_with_the_walls_own_eps(mu, pairs):
+    m = ContactModel(**SLIDE, **pairs, wall_friction=mu, bottom_friction=0.3)
+    assert m.side_coulomb == (True, mu) and m.bottom_coulomb == (True, 0.3) and m.coulomb == ("friction" in pairs)
     out = collide(m, "side", speed=1.0, tangential=3.0)
     assert out["eps"] < 0.6  # the side wall's own ε_w (its dashpot 20 D), not the pair's 0.9
     assert out["dvt_over_vn"] == pytest.approx(mu * (1.0 + out["eps"]), rel=2e-3)
     # the default spring lags the jump of the cap: less than the rule, by about the tenth of the contact it needs
-    soft = collide(ContactModel(**{**SLIDE, "tangential_stiffness_ratio": 2.0 / 7.0}, **VARIANT, wall_friction=mu,
+    soft = collide(ContactModel(**{**SLIDE, "tangential_stiffness_ratio": 2.0 / 7.0}, **pairs, wall_friction=mu,
                                 bottom_friction=0.3), "side", speed=1.0, tangential=3.0)
     assert 0.8 * mu * (1.0 + soft["eps"]) < soft["dvt_over_vn"] < 0.99 * mu * (1.0 + soft["eps"])
 
@@ -48,7 +51,7 @@ def test_the_bottom_has_its_own_coefficient():
 
 
 def test_with_rotation_the_grain_spins_up_by_the_same_impulse():
-    m = ContactModel(**SLIDE, wall_friction=0.5, bottom_friction=0.5, rotation=True)
+    m = ContactModel(**SLIDE, **VARIANT, wall_friction=0.5, bottom_friction=0.5)
     out = collide(m, "side", speed=1.0, tangential=3.0)  # slip 3 − 3 × 0.5 × 1.5 > 0: slides throughout
     dv = 0.5 * (1.0 + out["eps"])
     assert out["dvt_over_vn"] == pytest.approx(dv, rel=2e-3)

@@ -2,6 +2,7 @@
 its grain pair through list rebuilds and checkpoints, bit for bit."""
 
 import numpy as np
+import pytest
 
 from vibrobed import Container, Simulation
 from vibrobed.contact.model import ContactModel
@@ -100,16 +101,19 @@ def test_history_survives_rebuilds_and_state_bit_identically():
     np.testing.assert_array_equal(sim.get_state()["pair_hist"], twin.get_state()["pair_hist"])
 
 
-def test_coulomb_walls_keep_their_springs_through_state_bit_identically():
-    # μ_w on the side walls and the bottom with the paper's viscous pairs: the pairs keep no history, the walls
-    # keep theirs per grain and wall, and a twin made from get_state continues bit-identically
-    m = ContactModel(contact_time=0.01, wall_friction=0.5, bottom_friction=0.3, rotation=True)
-    assert m.wall_history and not m.has_history
+# the viscous pairs with Coulomb walls are a kernel variant of their own (about 25 CPU-s of a cold suite): slow
+@pytest.mark.parametrize("pairs", [{"friction": 0.5}, pytest.param({}, marks=pytest.mark.slow, id="viscous")])
+def test_coulomb_walls_keep_their_springs_through_state_bit_identically(pairs):
+    # μ_w on the side walls and the bottom: the walls keep their springs per grain and wall, the pairs theirs
+    # only when they have friction (the paper's viscous pairs keep none), and a twin made from get_state continues
+    # bit-identically
+    m = ContactModel(contact_time=0.01, wall_friction=0.5, bottom_friction=0.3, rotation=True, **pairs)
+    assert m.wall_history and m.has_history == bool(pairs)
     sim = Simulation(place_grains(60, WIDTH, 2.0, 1), contact=m, container=Container(WIDTH), dt=2e-4)
     come_to_rest(sim, max_time=30)  # at rest: the grains on the bottom and at the side walls hold their springs
     sim.set_container(Container.from_alpha(WIDTH, 1.1, 2.0, 1.0))
     st = sim.get_state()
-    assert np.count_nonzero(st["wall_hist"][0]) > 3 and np.count_nonzero(st["pair_hist"]) == 0
+    assert np.count_nonzero(st["wall_hist"][0]) > 3 and (np.count_nonzero(st["pair_hist"]) > 0) == bool(pairs)
     twin = Simulation(sim.positions, contact=m, container=sim.container, dt=sim.dt)
     twin.set_state(st)
     sim.advance(2000)

@@ -11,6 +11,7 @@ from vibrobed.analysis import curves, mobility, stats, sweeps
 from vibrobed.reproduction.pipeline import tiny_specs
 from vibrobed.runner.results import Result
 from vibrobed.study.sweep import SweepSpec, load_sweep, run_sweep
+from vibrobed.viz import common
 from vibrobed.viz import figures as plots
 
 # every test that shares the tiny reproduction in the session's tiny_paper directory runs on one xdist
@@ -37,6 +38,30 @@ def test_each_figure_renders_png_and_pdf(tiny, name):
     png, pdf = paths
     assert png.read_bytes()[:8] == PNG_MAGIC and png.stat().st_size > 10_000
     assert pdf.read_bytes()[:5] == b"%PDF-" and pdf.stat().st_size > 5_000
+
+
+def test_a_figure_is_redrawn_only_when_its_sweep_or_the_version_changed(tiny, tmp_path, monkeypatch):
+    import shutil
+
+    d = tmp_path / "fig3"
+    shutil.copytree(tiny / "fig3", d)
+    (tmp_path / "runs").symlink_to(tiny / "runs")  # the figure reads its runs beside the sweep
+    for f in ("fig3.png", "fig3.pdf", common.FIGURE_STAMP):
+        (d / f).unlink(missing_ok=True)
+    first = plots.plot_sweep(d, if_changed=True)  # no figure yet: drawn
+    stamp = {p.name: p.stat().st_mtime_ns for p in first}
+    assert plots.plot_sweep(d, if_changed=True) == first and {p.name: p.stat().st_mtime_ns for p in first} == stamp
+    ds = load_sweep(d)  # the same sweep with one J changed: a new hash, so drawn again
+    ds["J"][(0,) * ds["J"].ndim] = ds["J"][(0,) * ds["J"].ndim] + 1.0
+    ds.load().to_netcdf(d / "sweep.nc")
+    plots.plot_sweep(d, if_changed=True)
+    again = {p.name: p.stat().st_mtime_ns for p in first}
+    assert all(again[k] > stamp[k] for k in stamp)
+    monkeypatch.setattr(common, "__version__", "0.0.0")  # another version: drawn again
+    plots.plot_sweep(d, if_changed=True)
+    assert all(p.stat().st_mtime_ns > again[p.name] for p in first)
+    (d / "fig3.pdf").unlink()  # a file gone: drawn again
+    assert [p.name for p in plots.plot_sweep(d, if_changed=True)] == ["fig3.png", "fig3.pdf"] and (d / "fig3.pdf").exists()
 
 
 def test_fig1_one_curve_per_tc_with_seed_means(tiny):

@@ -363,23 +363,28 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
     assert all(r[1] == r[2] == "not yet run" for r in rows)
 
 
-def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_path):
+# the polydisperse preparation is a kernel variant of its own (about 20 CPU-s of a cold suite): the default suite
+# runs the two monodisperse ones, whose table leaves the third column "not yet run", and the slow suite all three
+@pytest.mark.parametrize("n_run", [2, pytest.param(3, marks=pytest.mark.slow)])
+def test_preparation_section_says_not_yet_run_then_judges_each_preparation(tmp_path, n_run):
     from vibrobed.study.experiments import PREPARATIONS
     from vibrobed.study.sweep import SweepSpec, run_sweep
 
     rows = next(b for b in beyond.preparation_blocks(tmp_path) if b[0] == "table")[2]
     assert [r[0] for r in rows] == ["2", "3", "5"] and all("not yet run" in r for r in rows)
     base = dict(n_grains=20, width=5.0, periods=4, transient=1, settle_time=40.0)
+    run_these = dict(list(PREPARATIONS.items())[:n_run])
     for sp in (SweepSpec("preparation", {**base, "alpha": 2.0}, {"contact_time": [0.0316, 0.1, 0.222]}, (0, 1),
-                         variants=PREPARATIONS),
+                         variants=run_these),
                SweepSpec("preparation-onsets", base, {"contact_time": [0.1], "alpha": [1.0, 3.0]}, (0, 1),
-                         variants=PREPARATIONS)):
+                         variants=run_these)):
         run_sweep(sp, tmp_path / sp.name, runs_dir=tmp_path / "runs", progress=False, workers=1)
     blocks = beyond.preparation_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
     for r in rows:
-        assert all(c.strip("*") in VERDICTS for c in r[1:4]) and r[4] in ("yes", "no")
-        assert r[4] == ("no" if len({c for c in r[1:4]}) == 1 else "yes")
+        ran, left = r[1:1 + n_run], r[1 + n_run:4]
+        assert all(c.strip("*") in VERDICTS for c in ran) and all(c == "not yet run" for c in left)
+        assert r[4] == ("no" if len(set(ran)) == 1 else "yes")
 
 
 def test_reproduce_runs_the_experiments_beyond_the_paper_variant_by_variant(tmp_path_factory):

@@ -269,7 +269,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
         computed[0] += _count_finished(out / "runs") - n0
         phases["beyond the paper"] = time.perf_counter() - t0 - sum(phases.values())
     for name in [*specs, *beyond_names]:
-        plot_sweep(out / name)
+        plot_sweep(out / name, if_changed=True)  # a sweep that gained no run keeps its figure
     wall = time.perf_counter() - t0
     per_run: dict[str, float] = {}  # runs shared between sweeps count once
     asked: set[str] = set()

@@ -6,13 +6,17 @@ mean ± standard error over seeds drawn as error bars with the single seeds fain
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from vibrobed._version import __version__
 from vibrobed.analysis.stats import seed_stats
 from vibrobed.analysis.sweeps import SweepData
+from vibrobed.files import atomic_write_text
 
 DPI = 150
 # the paper's markers for the contact times of Fig. 1
@@ -53,6 +57,30 @@ def save(fig, path_stem: str | Path) -> list[Path]:
         fig.savefig(p, dpi=DPI)
         out.append(p)
     return out
+
+
+FIGURE_STAMP = "figure.json"  # what a sweep's figure was drawn from, beside the figure
+
+
+def figure_stamp(directory: Path) -> dict:
+    """What a sweep's figure depends on: the SHA-256 of its ``sweep.nc`` and vibrobed's version."""
+    return {"sweep_sha256": hashlib.sha256((directory / "sweep.nc").read_bytes()).hexdigest(), "version": __version__}
+
+
+def unchanged_figure(directory: Path, stamp: dict) -> list[Path] | None:
+    """The figure's files when ``directory/figure.json`` records ``stamp`` and the files are all there, else None."""
+    try:
+        old = json.loads((directory / FIGURE_STAMP).read_text())
+    except (OSError, ValueError):
+        return None
+    files = [directory / f for f in old.get("files", [])]
+    same = {k: old.get(k) for k in stamp} == stamp
+    return files if same and files and all(f.exists() for f in files) else None
+
+
+def record_figure(directory: Path, stamp: dict, paths: list[Path]) -> None:
+    """Write ``directory/figure.json``: the figure's ``stamp`` and its files' names."""
+    atomic_write_text(directory / FIGURE_STAMP, json.dumps({**stamp, "files": [p.name for p in paths]}, indent=2) + "\n")
 
 
 def params_text(data: SweepData, skip=()) -> str:

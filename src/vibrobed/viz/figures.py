@@ -39,13 +39,16 @@ from vibrobed.viz.common import (
     ax_or_new,
     axes_or_new,
     errorbar_with_seeds,
+    figure_stamp,
     marker_for,
     params_text,
     plain_log,
+    record_figure,
     sampling_text,
     save,
     set_title,
     unbiased_errorbar,
+    unchanged_figure,
 )
 from vibrobed.viz.onsets import onsets_by_variant
 from vibrobed.viz.wall_friction import wall_friction_map
@@ -477,13 +480,21 @@ def figure_name(data: SweepData) -> str:
     return "sweep"
 
 
-def plot_sweep(directory: str | Path) -> list[Path]:
-    """Draw the figure that fits the sweep in ``directory``; writes ``DIR/<figure>.png`` and ``.pdf``."""
+def plot_sweep(directory: str | Path, if_changed: bool = False) -> list[Path]:
+    """Draw the figure that fits the sweep in ``directory``; writes ``DIR/<figure>.png`` and ``.pdf``.
+
+    ``if_changed``: keep the figure that this version drew from the same ``sweep.nc`` (:func:`~vibrobed.viz.common.figure_stamp`),
+    so that a study run again over finished sweeps draws nothing twice."""
     d = Path(directory)
+    stamp = figure_stamp(d)
+    if if_changed and (kept := unchanged_figure(d, stamp)):
+        return kept
     data = load(d)
     name = figure_name(data)
     draw = {"fig1": fig1_pair if has_unbiased(data.ds) else fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4, "walls": walls, "models": models,
             "onsets": onsets_by_variant, "sweep": overview, "wall_friction": wall_friction_map}[name]
     drawn = draw(data)
     ax0 = drawn[0] if isinstance(drawn, list) else drawn
-    return save(ax0.figure, d / name)
+    paths = save(ax0.figure, d / name)
+    record_figure(d, stamp, paths)
+    return paths
