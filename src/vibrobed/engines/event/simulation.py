@@ -103,6 +103,40 @@ def collision_rules(p: ContactParameters) -> CollisionRules:
     )
 
 
+def sticking_restitution(stiffness: float, dashpot: float, tangential_mass: float, contact_time: float) -> float:
+    """β0 of a soft contact whose slip sticks on its tangential spring while the normal contact lasts.
+
+    The slip g obeys m_t g'' = −K_t g − c_t m0 g' with g(0) = 0 (the spring starts unstretched), so over the
+    contact time t_c its rate is multiplied by e^{−γ t_c} (cos ω_d t_c − (γ/ω_d) sin ω_d t_c), γ = c_t/(2 m_t),
+    ω_d² = K_t/m_t − γ² (cosh and sinh where overdamped); β0 = −that factor. ``stiffness`` K_t/m0,
+    ``dashpot`` c_t (per m0), ``tangential_mass`` m_t/m0 (1/6 for a pair of disks, 1/3 for a disk on a
+    wall), ``contact_time`` the normal contact's duration. The Coulomb cap is left out: it binds where
+    F_n → 0 at the contact's ends, which lowers β0 a little at finite μ."""
+    w2 = stiffness / tangential_mass
+    g = dashpot / (2.0 * tangential_mass)
+    t = contact_time
+    if not math.isfinite(t):
+        return 0.0
+    if w2 > g * g:
+        wd = math.sqrt(w2 - g * g)
+        return -math.exp(-g * t) * (math.cos(wd * t) - g / wd * math.sin(wd * t))
+    if w2 == g * g:
+        return -math.exp(-g * t) * (1.0 - g * t)
+    wd = math.sqrt(g * g - w2)
+    return -math.exp(-g * t) * (math.cosh(wd * t) - g / wd * math.sinh(wd * t))
+
+
+def sticking_restitutions(p: ContactParameters, tangential_stiffness_ratio: float = 2.0 / 7.0) -> tuple[float, float, float]:
+    """β0 of a sticking impact at a pair, the bottom and a side wall (docs/event-engine.md, "Rough disks"),
+    derived from the soft model ``p`` with its tangential spring K_t = ``tangential_stiffness_ratio`` K and
+    dashpots D_t (pairs, bottom) and the side walls' D̃_t, over each partner's own contact time."""
+    k_t = tangential_stiffness_ratio * p.spring_per_mass
+    d_t = p.tangential_dissipation
+    return (sticking_restitution(k_t, d_t, 1.0 / 6.0, p.pair_contact()[0]),
+            sticking_restitution(k_t, d_t, 1.0 / 3.0, p.bottom_contact()[0]),
+            sticking_restitution(k_t, p.side_tangential_factor * d_t, 1.0 / 3.0, p.side_wall_contact()[0]))
+
+
 class EventSimulation(TimeAverages):
     """Hard disks in a (possibly shaken) box, advanced event by event.
 

@@ -1,0 +1,112 @@
+"""The rough hard-disk collision rule (ε, μ, β0, rotation) against its closed forms and conservation laws, and
+β0 derived from the soft model's tangential spring against the soft engine's own collisions.
+
+Tolerances: the rule is a handful of arithmetic operations, so the closed forms hold to round-off (1e-12
+relative); the soft engine's β0 differs from the derivation by its first-order spring integration,
+2.6/dt_fraction (docs/contact-laws.md), for a pair by its normal turning during the contact, and at
+finite μ by the Coulomb cap, which binds where F_n → 0 at a contact's ends.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from vibrobed.contact.model import ContactModel
+from vibrobed.engines.common import contact_parameters
+from vibrobed.engines.event.kernels.rough import rough_pair, rough_wall
+from vibrobed.engines.event.simulation import sticking_restitutions
+from vibrobed.study.collide import collide
+
+R, M = 0.5, 1.0
+INERTIA = M * R * R / 2.0  # a solid disk
+
+
+def energy(vx, vz, w):
+    return 0.5 * M * (vx * vx + vz * vz) + 0.5 * INERTIA * w * w
+
+
+def pair_slip(s, nx, nz):
+    vxi, vzi, wi, vxj, vzj, wj = s
+    return (vxj - vxi) * -nz + (vzj - vzi) * nx - R * (wi + wj)
+
+
+def pair_vn(s, nx, nz):
+    return (s[3] - s[0]) * nx + (s[4] - s[1]) * nz
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.5])
+def test_a_sliding_wall_impact_changes_the_tangential_velocity_by_mu_one_plus_eps(mu):
+    eps, vn, vt = 0.8, 1.0, 3.0  # slip 3 − 3 μ (1 + ε) > 0: slides throughout
+    vx, vz, w = rough_wall(vt, -vn, 0.0, 0.0, -1.0, R, M, INERTIA, eps, mu, 0.7)
+    assert vz == pytest.approx(eps * vn, rel=1e-12)
+    assert vt - vx == pytest.approx(mu * (1.0 + eps) * vn, rel=1e-12)
+    assert abs(w) == pytest.approx(M * R * mu * (1.0 + eps) * vn / INERTIA, rel=1e-12)  # Δω = R J_t / I
+
+
+@pytest.mark.parametrize("beta0", [-0.5, 0.0, 0.7, 1.0])
+def test_a_sticking_impact_reverses_the_slip_by_beta0(beta0):
+    # slow slip, large μ: inside the cone; at a wall and between two grains alike
+    vx, vz, w = 0.1, -1.0, 0.3
+    after = rough_wall(vx, vz, w, 0.0, -1.0, R, M, INERTIA, 0.9, 10.0, beta0)
+    slip = lambda v: -(v[0] * 1.0) - R * v[2]  # noqa: E731 (t = (1, 0) for n = (0, −1))
+    assert slip(after) == pytest.approx(-beta0 * slip((vx, vz, w)), rel=1e-12)
+    nx, nz = math.cos(0.3), math.sin(0.3)
+    before = (0.2, 0.1, 0.4, -0.5, -0.3, -0.2)
+    s = rough_pair(*before, nx, nz, R, M, INERTIA, 0.9, 10.0, beta0)
+    assert pair_slip(s, nx, nz) == pytest.approx(-beta0 * pair_slip(before, nx, nz), rel=1e-12)
+    assert pair_vn(s, nx, nz) == pytest.approx(-0.9 * pair_vn(before, nx, nz), rel=1e-12)
+
+
+def contact_angular_momentum(s, nx, nz):
+    """About the contact point: the spins plus each grain's orbital part (grain i at −R n, j at +R n)."""
+    return INERTIA * (s[2] + s[5]) + M * R * (-(nx * s[1] - nz * s[0]) + (nx * s[4] - nz * s[3]))
+
+
+def test_momentum_is_conserved_and_energy_where_the_rule_is_elastic():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        a = rng.uniform(0, 2 * math.pi)
+        nx, nz = math.cos(a), math.sin(a)
+        before = tuple(rng.normal(size=6))
+        if pair_vn(before, nx, nz) >= 0:
+            continue
+        for eps, mu, beta0, elastic in ((1.0, 0.0, 0.3, True), (1.0, 1e9, 1.0, True), (0.9, 0.5, 0.4, False)):
+            s = rough_pair(*before, nx, nz, R, M, INERTIA, eps, mu, beta0)
+            np.testing.assert_allclose([s[0] + s[3], s[1] + s[4]], [before[0] + before[3], before[1] + before[4]],
+                                       atol=1e-12)
+            assert contact_angular_momentum(s, nx, nz) == pytest.approx(contact_angular_momentum(before, nx, nz), abs=1e-12)
+            e0 = energy(*before[:3]) + energy(*before[3:])
+            e1 = energy(*s[:3]) + energy(*s[3:])
+            assert (e1 == pytest.approx(e0, rel=1e-12)) if elastic else e1 < e0
+
+
+def test_a_receding_pair_or_grain_is_left_alone():
+    assert rough_pair(1.0, 0.0, 0.2, -1.0, 0.0, 0.1, -1.0, 0.0, R, M, INERTIA, 0.9, 0.5, 0.4) == (
+        1.0, 0.0, 0.2, -1.0, 0.0, 0.1)
+    assert rough_wall(0.3, 1.0, 0.5, 0.0, -1.0, R, M, INERTIA, 0.9, 0.5, 0.4) == (0.3, 1.0, 0.5)
+
+
+def test_the_rule_is_continuous_at_the_edge_of_the_friction_cone():
+    # J_t on the sticking branch equals μ J_n at the slip where the two branches meet
+    eps, mu, beta0 = 0.9, 0.5, 0.6
+    edge = mu * (1.0 + eps) * 3.0 / (1.0 + beta0)  # 1/m_t = 3/m for a disk on a wall
+    lo = rough_wall(-edge * (1 - 1e-9), -1.0, 0.0, 0.0, -1.0, R, M, INERTIA, eps, mu, beta0)
+    hi = rough_wall(-edge * (1 + 1e-9), -1.0, 0.0, 0.0, -1.0, R, M, INERTIA, eps, mu, beta0)
+    np.testing.assert_allclose(lo, hi, rtol=1e-8, atol=1e-8)
+
+
+@pytest.mark.parametrize("tc", [0.01, 0.001])
+def test_beta0_from_the_soft_spring_is_what_the_soft_engine_gives(tc):
+    # the models experiment's friction model: μ = 0.5 pairs and walls, ε = 0.9, D_t, K_t = 2/7 K, rotation
+    m = ContactModel(contact_time=tc, friction=0.5, rotation=True)
+    pair, bottom, side = sticking_restitutions(contact_parameters(m), m.tangential_stiffness_ratio)
+    assert pair == pytest.approx(0.7262, abs=1e-4) and bottom == pytest.approx(0.7914, abs=1e-4)
+    stiff = ContactModel(contact_time=tc, friction=50.0, rotation=True)  # the cap never binds
+    for partner, b0, tol in (("grain", pair, 3e-3), ("bottom", bottom, 1e-3), ("side", side, 1e-4)):
+        soft = collide(stiff, partner, speed=1.0, tangential=0.05, dt_fraction=4000)["beta"]
+        # 2.6/dt_fraction = 0.00065 of the spring's integration, and for a pair up to 0.002 more from its
+        # normal turning during the contact (docs/contact-laws.md)
+        assert soft == pytest.approx(b0, abs=tol), partner
+        capped = collide(m, partner, speed=1.0, tangential=0.05)["beta"]
+        assert capped == pytest.approx(b0, abs=1e-2)  # the cap binds near the contact's ends: within 0.006
