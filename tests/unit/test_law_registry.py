@@ -124,3 +124,24 @@ def test_kernel_cache_keys_are_the_same_in_every_process():
     keys = {_cells_hash(make_kernels(name, True, True, False, True)) for name in registry.LAW_NAMES}
     assert len(keys) == len(registry.LAW_NAMES)  # one cache entry per law
     assert make_kernels("hertz", True, True, False, True) is make_kernels(registry.law_id("hertz"), 1, 1, 0, 1)
+
+
+def test_every_specialised_kernel_has_a_name_of_its_own():
+    # numba names a compiled function by its qualified name and a per-process counter: two processes can give one
+    # symbol to two specialisations of a closure, and a process that loads both from the cache runs one body for the
+    # other (numba issue #10486; seen here: a friction run's Gear pass resolved to the paper model's). Each
+    # specialisation is therefore named after its flags, so no two bodies share a symbol, whatever the counters.
+    import itertools
+
+    from vibrobed.engines.soft.kernels import integrators
+
+    variants = [("linear", False, False, False, False, 0), ("linear", True, True, False, True, 3),
+                ("linear", True, False, False, True, 3), ("linear", False, True, False, False, 3),
+                ("linear", False, False, True, False, 0), ("hertz", True, True, False, True, 3),
+                ("walton_braun", False, False, False, True, 0)]
+    for kind in ("gear5", "verlet", "accelerations_at"):
+        names = [getattr(make_kernels(*v), kind).py_func.__qualname__ for v in variants]
+        assert len(set(names)) == len(variants), kind
+    for make in (integrators._make_gear_pass, integrators._make_verlet_pass):
+        flags = list(itertools.product((False, True), repeat=4))
+        assert len({make(*f).py_func.__qualname__ for f in flags}) == len(flags)

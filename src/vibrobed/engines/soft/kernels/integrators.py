@@ -47,7 +47,7 @@ from __future__ import annotations
 from functools import cache
 from types import ModuleType, SimpleNamespace
 
-from vibrobed._jit import njit
+from vibrobed._jit import njit, variant_njit
 from vibrobed.contact import registry
 from vibrobed.contact.laws import linear as paper_law
 from vibrobed.engines.soft.kernels.drive import g_eff
@@ -182,11 +182,16 @@ def _gear_predict(r0, r1, r2, r3, r4, r5):
     )
 
 
+def _variant_tag(law: ModuleType, friction: bool, rotation: bool, poly: bool, history: bool, walls: int) -> str:
+    return f"{law.__name__.rsplit('.', 1)[-1]}_f{int(friction)}r{int(rotation)}p{int(poly)}h{int(history)}w{int(walls)}"
+
+
 def _make_gear_pass(do_correct: bool, do_predict: bool, do_obs: bool, rotation: bool):
     """Compile one specialisation of the per-grain sweep (the flags must be
     compile-time constants, or the loop does not vectorise)."""
 
-    @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+    @variant_njit(f"c{int(do_correct)}p{int(do_predict)}o{int(do_obs)}r{int(rotation)}", error_model="numpy",
+                   fastmath=FASTMATH)
     def gear_pass(g, acc, ref, h2, inv_dt, geff, p, obs):
         """One vectorised sweep over the grains: correct (from ``acc``), accumulate the
         observables (if ``do_obs``), predict the next step, and set ``acc`` to the field
@@ -251,7 +256,8 @@ def _make_verlet_pass(do_kick: bool, do_drift: bool, do_obs: bool, rotation: boo
     the half kick and drift of step s + 1 run in one sweep, as for Gear.
     """
 
-    @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+    @variant_njit(f"k{int(do_kick)}d{int(do_drift)}o{int(do_obs)}r{int(rotation)}", error_model="numpy",
+                   fastmath=FASTMATH)
     def verlet_pass(g, acc, ref, dt, geff, p, obs):
         """Kick with ``acc`` (if ``do_kick``; observables if ``do_obs``), then half kick
         and drift (if ``do_drift``): positions, the velocity estimate ``v + a dt`` for
@@ -338,7 +344,7 @@ _V = {rot: [_make_verlet_pass(k, d, o, rot) for k, d, o in
 
 
 def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    @njit(cache=True, error_model="numpy")
+    @variant_njit(_variant_tag(law, friction, rotation, poly, history, walls), error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the scaled Gear state ``g`` by ``n_steps`` steps of ``p.dt``.
 
@@ -396,7 +402,7 @@ def _make_gear_run(law: ModuleType, paper: bool, friction: bool, rotation: bool,
 
 
 def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    @njit(cache=True, error_model="numpy")
+    @variant_njit(_variant_tag(law, friction, rotation, poly, history, walls), error_model="numpy")
     def run(g, n_steps, step0, p, lists, grains, acc, obs, report):
         """Advance the velocity-Verlet state ``g`` by ``n_steps`` steps."""
         old = ftz_enter()
@@ -448,7 +454,7 @@ def _make_verlet_run(law: ModuleType, paper: bool, friction: bool, rotation: boo
 
 
 def _make_accelerations(law: ModuleType, paper: bool, friction: bool, rotation: bool, poly: bool, history: bool, walls: int):
-    @njit(cache=True, error_model="numpy")
+    @variant_njit(_variant_tag(law, friction, rotation, poly, history, walls), error_model="numpy")
     def accelerations_at(g, vel, t, p, lists, grains, acc, report):
         """One force evaluation (fresh pair list) at time ``t`` for initialising an integrator;
         ``vel`` holds the velocities (mm/cs; the angular one last with rotation)."""
