@@ -125,10 +125,3 @@ def test_a_sticking_impact_has_the_closed_form_tangential_restitution_at_every_t
     b = [collide(ContactModel(contact_time=tc, **kw), "bottom", speed=1.0, tangential=0.1)["beta"] for tc in (0.01, 1e-4)]
     assert b[0] == pytest.approx(b[1], abs=1e-6)
     assert collide(ContactModel(contact_time=0.01, **kw), "bottom", speed=1.0)["beta"] is None  # no slip, no β
-
-
-def test_the_event_engine_refuses_coulomb_walls_until_it_has_rough_disks():
-    with pytest.raises(ConfigError, match="wall_friction"):
-        RunConfig(engine="event", contact_time=0.001, wall_friction=0.5)
-    with pytest.raises(ConfigError, match="bottom_friction"):
-        RunConfig(engine="event", contact_time=0.001, bottom_friction=0.5)

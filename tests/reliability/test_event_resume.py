@@ -80,8 +80,8 @@ def test_engine_switch_keeps_keys_and_refuses_other_models():
     assert RunConfig(engine="event").key() != base.key()
     with pytest.raises(ConfigError, match="contact_law"):
         RunConfig(engine="event", contact_law="hertz")
-    with pytest.raises(ConfigError, match="rotation"):
-        RunConfig(engine="event", rotation=True)
+    with pytest.raises(ConfigError, match="diameter_spread"):
+        RunConfig(engine="event", diameter_spread=0.05)
     b1 = step_budget(RunConfig(engine="event", contact_time=1e-3))
     b2 = step_budget(RunConfig(engine="event", contact_time=1e-5))
     assert b1["steps_per_period"] == b2["steps_per_period"] == 20

@@ -102,8 +102,9 @@ def test_an_engine_table_in_toml_is_its_flat_settings(tmp_path):
 
 
 def test_the_event_engine_refuses_what_it_cannot_run():
-    with pytest.raises(ConfigError, match="rotation: the event engine supports the paper's model only"):
-        RunConfig(engine="event", rotation=True)
+    with pytest.raises(ConfigError, match="clip_normal: the event engine supports the linear law for equal, unclipped"):
+        RunConfig(engine="event", clip_normal=True)
+    assert RunConfig(engine="event", contact_time=0.001, friction_coefficient=0.5, rotation=True).rotation  # rough disks
 
 
 def test_make_engine_builds_the_configured_engine():

@@ -191,7 +191,7 @@ FIELDS = {f.name: f for f in dataclasses.fields(RunConfig)}
 
 
 def _check_engine(c) -> None:
-    """The engine's own refusal of a config it cannot run (e.g. the event engine: the paper's model only)."""
+    """The engine's own refusal of a config it cannot run (e.g. the event engine: equal disks of the linear law only)."""
     reason = engine_kind(c.engine).check(c)
     if reason:
         raise ConfigError(reason)

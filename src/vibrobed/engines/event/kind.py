@@ -28,21 +28,35 @@ REFERENCE_TC = 1e-3
 
 
 def check(config) -> str | None:
-    """The event engine runs the paper's model only: equal disks, linear law, viscous tangential dashpot."""
+    """The event engine runs the linear law's limit for equal, unclipped disks: the paper's viscous tangential
+    dashpot, or rough disks (Coulomb μ at the pairs and walls, β0 from the tangential spring, rotation or not)."""
     bad = [(name, v) for name, v, ok in (
         ("contact_law", config.contact_law, config.contact_law == "linear"),
-        ("friction_coefficient", config.friction_coefficient, config.friction_coefficient is None),
-        ("rotation", config.rotation, not config.rotation),
         ("diameter_spread", config.diameter_spread, config.diameter_spread == 0.0),
         ("clip_normal", config.clip_normal, not config.clip_normal),
-        ("wall_friction", config.wall_friction, config.wall_friction is None),
-        ("bottom_friction", config.bottom_friction, config.bottom_friction is None),
     ) if not ok]
     if not bad:
         return _preparation_refusal(config)
     name, v = bad[0]
-    return (f"{name}: the event engine supports the paper's model only (linear law, viscous tangential "
-            f"dashpot, equal disks, no rotation, unclipped, the paper's walls), got {name} = {v!r}")
+    return (f"{name}: the event engine supports the linear law for equal, unclipped disks only (with the paper's "
+            f"viscous or Coulomb friction), got {name} = {v!r}")
+
+
+def rough_rules(config):
+    """The :class:`~vibrobed.engines.event.simulation.RoughRules` of ``config``, or None where no partner has a
+    Coulomb μ (the paper's viscous rules everywhere). The walls' μ follow the pairs when unset, and inf is the
+    paper's viscous wall, as in the soft engine (:class:`~vibrobed.contact.model.ContactModel`)."""
+    from vibrobed.engines.common import contact_model, contact_parameters
+    from vibrobed.engines.event.simulation import RoughRules, sticking_restitutions
+
+    m = contact_model(config)
+    pair = m.friction if m.coulomb else None
+    side = m.side_coulomb[1] if m.side_coulomb[0] else None
+    bottom = m.bottom_coulomb[1] if m.bottom_coulomb[0] else None
+    if pair is None and side is None and bottom is None:
+        return None
+    b_pair, b_bottom, b_side = sticking_restitutions(contact_parameters(config), config.tangential_stiffness_ratio)
+    return RoughRules(pair, bottom, side, b_pair, b_bottom, b_side, bool(config.rotation))
 
 
 def _preparation_refusal(config) -> str | None:
@@ -103,7 +117,7 @@ def create(config, positions, container, dt: float):
         diameter=config.diameter * (1.0 - config.event_core_slack), gravity=config.gravity,
         tc_time=config.contact_time if config.event_tc_time is None else config.event_tc_time,
         samples_per_period=config.event_samples_per_period, max_events_per_period=config.event_cap_per_period,
-        resting=config.event_resting,
+        resting=config.event_resting, rough=rough_rules(config),
     )
 
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -42,6 +43,7 @@ from vibrobed.engines.event.kernels.layout import (
     ST_T0,
     ST_VX,
     ST_VZ,
+    ST_W,
     ST_X,
     ST_Z,
     Error,
@@ -103,6 +105,19 @@ def collision_rules(p: ContactParameters) -> CollisionRules:
     )
 
 
+class RoughRules(NamedTuple):
+    """Rough disks: Coulomb μ at each kind of partner (None or inf: that partner keeps its smooth, viscous rule) and
+    the sticking restitution β0 there (:func:`sticking_restitutions`); ``rotation``: the grains spin (I = m d²/8)."""
+
+    mu_pair: float | None
+    mu_bottom: float | None
+    mu_side: float | None
+    beta_pair: float
+    beta_bottom: float
+    beta_side: float
+    rotation: bool
+
+
 def sticking_restitution(stiffness: float, dashpot: float, tangential_mass: float, contact_time: float) -> float:
     """β0 of a soft contact whose slip sticks on its tangential spring while the normal contact lasts.
 
@@ -150,13 +165,15 @@ class EventSimulation(TimeAverages):
     samples_per_period : samples of the time averages per vibration period (a still box:
         per ``dt``); independent of t_c.
     max_events_per_period : the event-storm cap (per vibration period; a still box: per cs).
+    rough : :class:`RoughRules`: rough disks (Coulomb μ and β0 at the partners that have a μ, rotation or not);
+        None: the smooth rules of ``rules`` everywhere.
     """
 
     def __init__(self, positions, velocities=None, *, rules: CollisionRules | ContactParameters,
                  container: Container, dt: float, diameter: float = 2.0, gravity: float = 1.0,
                  tc_time: float | None = None, samples_per_period: int = DEFAULT_SAMPLES_PER_PERIOD,
                  max_events_per_period: float = 1e8, step: int = 0, height_hint: float | None = None,
-                 resting: bool = True):
+                 resting: bool = True, rough: RoughRules | None = None):
         pos = np.asarray(positions, dtype=np.float64)
         if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1:
             raise ValueError(f"positions must have shape (N, 2) with N >= 1, got {pos.shape}")
@@ -175,6 +192,7 @@ class EventSimulation(TimeAverages):
         self.samples_per_period = int(samples_per_period)
         self.max_events_per_period = float(max_events_per_period)
         self.resting = bool(resting)
+        self.rough = rough
         self.radii = np.full(self.n, 0.5 * self.diameter)
         self.masses = np.ones(self.n)
         self.max_diameter = self.diameter
@@ -233,6 +251,13 @@ class EventSimulation(TimeAverages):
         P["root_min_step"] = ROOT_MIN_STEP
         P["cell_margin"] = self.cell_margin
         P["resting"] = 1 if self.resting else 0
+        g = self.rough
+        # rough partners (kernels/rough.py); μ < 0: the smooth rule of ``rules`` there
+        for part in ("pair", "bottom", "side"):
+            mu = None if g is None else getattr(g, f"mu_{part}")
+            P[f"mu_{part}"] = -1.0 if mu is None or not math.isfinite(mu) else float(mu)
+            P[f"beta_{part}"] = 0.0 if g is None else float(getattr(g, f"beta_{part}"))
+        P["inertia"] = 0.125 * self.diameter**2 if g is not None and g.rotation else math.inf  # I/m of a solid disk
         P["nx"] = self.nx
         P["nz"] = self.nz
         self._events_unit = period
@@ -322,7 +347,8 @@ class EventSimulation(TimeAverages):
 
     @property
     def angular_velocities(self) -> np.ndarray:
-        return np.zeros(self.n)
+        """(N,) spins [1/cs] (rough disks with rotation; zeros otherwise)."""
+        return self.st[:, ST_W].copy()
 
     def lab_positions(self) -> np.ndarray:
         p = self.positions
@@ -334,7 +360,8 @@ class EventSimulation(TimeAverages):
         return 0.5 * float(np.sum(v * v))
 
     def rotational_energy(self) -> float:
-        return 0.0
+        i = float(self.P["inertia"])
+        return 0.5 * i * float(np.sum(self.st[:, ST_W] ** 2)) if math.isfinite(i) else 0.0
 
     def mean_height(self) -> float:
         return float(np.mean(self.st[:, 1]))
@@ -382,8 +409,9 @@ class EventSimulation(TimeAverages):
 
     def set_state(self, state) -> None:
         st = np.asarray(state["ev_st"], dtype=np.float64)
-        if st.ndim == 2 and st.shape[0] == self.n and st.shape[1] == ev.N_ST - 1:  # written before resting contacts
-            st = np.concatenate([st, np.zeros((self.n, 1))], axis=1)
+        if st.ndim == 2 and st.shape[0] == self.n and st.shape[1] in (ev.N_ST - 2, ev.N_ST - 1):
+            # written before resting contacts (no flag) or before rough disks (no spin): flying, not spinning
+            st = np.concatenate([st, np.zeros((self.n, ev.N_ST - st.shape[1]))], axis=1)
         if st.shape != self.st.shape:
             raise ValueError(f"state has shape {st.shape}, expected {self.st.shape}")
         self.step = int(state["step"])

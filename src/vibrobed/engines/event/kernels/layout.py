@@ -16,8 +16,8 @@ The hot loop takes both as one-element arrays (``params[0]``, ``report[0]``) and
 kernels it calls, which read ``p.omega``, ``p.nx``, …
 
 The per-grain state stays a float array ``st`` of shape (N, ``N_ST``), one row per grain, at the
-columns ``ST_*`` below: the grain's reference record (x, z, vx, vz, t0, sin ω t0, cos ω t0) and its
-resting flag. Units: mm, cs, mm/cs; container frame.
+columns ``ST_*`` below: the grain's reference record (x, z, vx, vz, t0, sin ω t0, cos ω t0), its
+resting flag and its spin. Units: mm, cs, mm/cs; container frame.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ __all__ = [
     "CELL_MARGIN", "EPS", "ERROR_TEXT", "ERR_BELOW", "ERR_NONE", "ERR_OVERLAP", "ERR_ROOT", "ERR_STORM", "ERR_TIME",
     "EV_BOTTOM", "EV_CELL_X", "EV_CELL_Z", "EV_LEFT", "EV_NONE", "EV_PAIR", "EV_RECHECK", "EV_RIGHT", "Error",
     "MAX_ROOT_ITER", "N_ST", "OVERLAP_TOLERANCE", "PARAMS", "REPORT", "ROOT_MIN_STEP", "ROOT_TOLERANCE", "ROUNDOFF",
-    "ROUNDOFF_ULPS", "SEPARATE", "ST_COS", "ST_REST", "ST_SIN", "ST_T0", "ST_VX", "ST_VZ", "ST_X", "ST_Z", "TOUCH",
+    "ROUNDOFF_ULPS", "SEPARATE", "ST_COS", "ST_REST", "ST_SIN", "ST_T0", "ST_VX", "ST_VZ", "ST_W", "ST_X", "ST_Z", "TOUCH",
     "Report", "new_params", "new_report", "read_report",
     # the names of vibrobed 0.2
     "E_BELOW", "E_NONE", "E_OVERLAP", "E_ROOT", "E_STORM", "E_TIME", "IP_NX", "IP_NZ", "P_A",
@@ -73,7 +73,8 @@ ST_T0 = 4  # the reference time t0 [cs]
 ST_SIN = 5  # sin ω t0
 ST_COS = 6  # cos ω t0
 ST_REST = 7  # 1.0: at rest on its support, fixed in the container frame; 0.0: flying
-N_ST = 8
+ST_W = 8  # angular velocity ω [1/cs] (rough disks; constant in flight, 0 at rest)
+N_ST = 9
 
 # -- event kinds (a grain's pending event) ----------------------------------------------------
 EV_PAIR, EV_BOTTOM, EV_LEFT, EV_RIGHT, EV_CELL_X, EV_CELL_Z, EV_RECHECK, EV_NONE = range(8)
@@ -102,6 +103,16 @@ PARAMS = np.dtype([
     ("root_tol", np.float64),  # a root is accepted within this gap [mm]
     ("root_min_step", np.float64),  # the root finders' smallest step [cs]
     ("cell_margin", np.float64),  # a grain changes cell this far beyond an edge [mm]
+    # rough disks (kernels/rough.py): Coulomb μ (< 0: the partner keeps the viscous tangential factor above) and
+    # the sticking restitution β0 of a pair, the bottom (and an immovable partner) and the side walls, and I/m [mm²]
+    # (inf: no rotation)
+    ("mu_pair", np.float64),
+    ("mu_bottom", np.float64),
+    ("mu_side", np.float64),
+    ("beta_pair", np.float64),
+    ("beta_bottom", np.float64),
+    ("beta_side", np.float64),
+    ("inertia", np.float64),
     ("resting", np.int64),  # 1: resting contacts on; 0: the TC model alone
     ("nx", np.int64),  # cells across
     ("nz", np.int64),  # cell rows

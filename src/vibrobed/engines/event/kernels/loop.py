@@ -38,12 +38,14 @@ from vibrobed.engines.event.kernels.layout import (
     ST_REST,
     ST_VX,
     ST_VZ,
+    ST_W,
     ST_X,
     ST_Z,
 )
 from vibrobed.engines.event.kernels.predict import build_queue, predict
 from vibrobed.engines.event.kernels.queue import heap_fix
 from vibrobed.engines.event.kernels.resting import set_rest, supported, wake_from
+from vibrobed.engines.event.kernels.rough import rough_pair, rough_wall
 
 
 @njit(cache=True)
@@ -212,11 +214,19 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                         tfz = st[f_, ST_VZ] - vfn * uz
                         # an immovable partner: the reduced mass is m0, as at the bottom (same spring and dashpot)
                         e_fix = 1.0 if elastic else p.eps_bottom
-                        f_fix = 1.0 if elastic else p.tan_bottom
-                        vfn2 = -e_fix * vfn if vfn < 0.0 else vfn
-                        if vfn < 0.0:
-                            tfx *= f_fix
-                            tfz *= f_fix
+                        if p.mu_pair >= 0.0 and vfn < 0.0:  # rough: the pair's μ, β0 of a disk on a fixed partner
+                            rvx, rvz, rw = rough_wall(st[f_, ST_VX], st[f_, ST_VZ], st[f_, ST_W], -ux, -uz, r, 1.0,
+                                                      p.inertia, e_fix, 0.0 if elastic else p.mu_pair, p.beta_bottom)
+                            vfn2 = rvx * ux + rvz * uz
+                            tfx = rvx - vfn2 * ux
+                            tfz = rvz - vfn2 * uz
+                            st[f_, ST_W] = rw
+                        else:
+                            f_fix = 1.0 if elastic else p.tan_bottom
+                            vfn2 = -e_fix * vfn if vfn < 0.0 else vfn
+                            if vfn < 0.0:
+                                tfx *= f_fix
+                                tfz *= f_fix
                         # an approach within round-off (the same contact would be found again at once): leave along
                         # the normal at least at a speed far below the TC scale
                         vfn2 = max(vfn2, SEPARATE * (-acc) * tc)
@@ -245,7 +255,11 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                 count[s_] -= 1  # counted once below with the collision
             if elastic:
                 rep.elastic += 1
-            if vn < 0.0:
+            if vn < 0.0 and p.mu_pair >= 0.0:  # rough disks: ε, μ and β0 with rotation (elastic: smooth)
+                (st[i, ST_VX], st[i, ST_VZ], st[i, ST_W], st[j, ST_VX], st[j, ST_VZ], st[j, ST_W]) = rough_pair(
+                    st[i, ST_VX], st[i, ST_VZ], st[i, ST_W], st[j, ST_VX], st[j, ST_VZ], st[j, ST_W], nxv, nzv, r,
+                    1.0, p.inertia, eps, 0.0 if elastic else p.mu_pair, p.beta_pair)
+            elif vn < 0.0:
                 tx = dvx - vn * nxv
                 tz = dvz - vn * nzv
                 # change of the relative velocity; equal masses share it equally
@@ -282,7 +296,11 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                 if st[i, ST_Z] < r - p.overlap_tol:
                     _fail(report, ERR_BELOW, pops, i, -1, te)
                     return
-                if st[i, ST_VZ] < 0.0:
+                if st[i, ST_VZ] < 0.0 and p.mu_bottom >= 0.0:
+                    st[i, ST_VX], st[i, ST_VZ], st[i, ST_W] = rough_wall(
+                        st[i, ST_VX], st[i, ST_VZ], st[i, ST_W], 0.0, -1.0, r, 1.0, p.inertia,
+                        1.0 if elastic else p.eps_bottom, 0.0 if elastic else p.mu_bottom, p.beta_bottom)
+                elif st[i, ST_VZ] < 0.0:
                     st[i, ST_VZ] = -st[i, ST_VZ] if elastic else -p.eps_bottom * st[i, ST_VZ]
                     if not elastic:
                         st[i, ST_VX] *= p.tan_bottom
@@ -293,7 +311,12 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                         n_rest += 1
                         rep.rest += 1
             else:
-                if (kind == EV_LEFT and st[i, ST_VX] < 0.0) or (kind == EV_RIGHT and st[i, ST_VX] > 0.0):
+                hit = (kind == EV_LEFT and st[i, ST_VX] < 0.0) or (kind == EV_RIGHT and st[i, ST_VX] > 0.0)
+                if hit and p.mu_side >= 0.0:
+                    st[i, ST_VX], st[i, ST_VZ], st[i, ST_W] = rough_wall(
+                        st[i, ST_VX], st[i, ST_VZ], st[i, ST_W], -1.0 if kind == EV_LEFT else 1.0, 0.0, r, 1.0,
+                        p.inertia, 1.0 if elastic else p.eps_side, 0.0 if elastic else p.mu_side, p.beta_side)
+                elif hit:
                     st[i, ST_VX] = -st[i, ST_VX] if elastic else -p.eps_side * st[i, ST_VX]
                     if not elastic:
                         st[i, ST_VZ] *= p.tan_side

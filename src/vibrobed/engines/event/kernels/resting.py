@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from vibrobed._jit import njit
 from vibrobed.engines.event.kernels.flight import move_to
-from vibrobed.engines.event.kernels.layout import ST_REST, ST_VX, ST_VZ, ST_X, ST_Z, TOUCH
+from vibrobed.engines.event.kernels.layout import ST_REST, ST_VX, ST_VZ, ST_W, ST_X, ST_Z, TOUCH
 
 
 @njit(cache=True)
@@ -19,6 +19,7 @@ def set_rest(st, i):
     """Grain i comes to rest where it is (fixed in the container frame)."""
     st[i, ST_VX] = 0.0
     st[i, ST_VZ] = 0.0
+    st[i, ST_W] = 0.0
     st[i, ST_REST] = 1.0
 
 
