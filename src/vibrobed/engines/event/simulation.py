@@ -126,7 +126,8 @@ def sticking_restitution(stiffness: float, dashpot: float, tangential_mass: floa
     ω_d² = K_t/m_t − γ² (cosh and sinh where overdamped); β0 = −that factor. ``stiffness`` K_t/m0,
     ``dashpot`` c_t (per m0), ``tangential_mass`` m_t/m0 (1/6 for a pair of disks, 1/3 for a disk on a
     wall), ``contact_time`` the normal contact's duration. The Coulomb cap is left out: it binds where
-    F_n → 0 at the contact's ends, which lowers β0 a little at finite μ."""
+    F_n → 0 at the contact's ends, which moves β0 by up to 0.006 at μ = 0.5 (lower at a pair and the
+    bottom, higher at a side wall)."""
     w2 = stiffness / tangential_mass
     g = dashpot / (2.0 * tangential_mass)
     t = contact_time

@@ -17,10 +17,9 @@ Linear momentum and the angular momentum about the contact point are conserved; 
 energy (translation and rotation) is conserved where ε = 1 and either μ = 0 or β0 = 1 with sticking.
 
 These kernels are the rule alone, for grains of mass ``m`` and moment of inertia ``inertia``; β0 comes from
-the soft model's tangential spring (:func:`vibrobed.engines.event.simulation.sticking_restitutions`). The event
-loop does not call them yet: rough disks in the event engine (rotation in the per-grain state, the
-rule at pairs, the bottom and the side walls, resting contacts that hold with friction) are still to
-be built (docs/event-engine.md, "Rough disks").
+the soft model's tangential spring (:func:`vibrobed.engines.event.simulation.sticking_restitutions`).
+:func:`~vibrobed.engines.event.kernels.loop.run_events` calls them at every partner that has a Coulomb μ
+(docs/event-engine.md, "Rough disks"); resting contacts that hold with friction are not yet built.
 """
 
 from vibrobed._jit import njit
