@@ -11,6 +11,8 @@ run three ways (docs/event-engine.md, "Rough disks: the limit"):
 - ``soft``: the soft engine with Coulomb side walls and bottom μ_w = 0.5 (the walls follow the pairs),
   dt = t_c/200 as in the experiment ``models``;
 - ``event``: rough hard disks with the same μ, ε and rotation, β0 derived from the soft tangential spring;
+- ``event, TC alone``: the same hard disks without the resting rule (``event_resting = false``): the rule
+  holds resting grains whatever Coulomb friction could hold (``benchmarks.studies.resting_statics``);
 - ``soft, viscous walls``: the soft engine with the paper's unbounded viscous side walls (μ_w = ∞), α = 2 only.
 
 Each is a sweep over contact_time × alpha × seeds in ``DIR/<name>/`` (``sweep.nc``), the runs shared in
@@ -36,6 +38,7 @@ PAPER = dict(n_grains=100, width=13.0, restitution=0.9, amplitude=1.1, diameter=
 ENGINES = {
     "soft": {"dt_fraction": 200.0},
     "event": {"engine": "event"},
+    "event, TC alone": {"engine": "event", "event_resting": False},
     "soft, viscous walls": {"dt_fraction": 200.0, "wall_friction": float("inf")},
 }
 OBS = ("J2_u", "roll", "h_cm", "v0", "sigma")
@@ -49,8 +52,9 @@ def _floats(text: str) -> list[float]:
 def specs(a) -> dict:
     from vibrobed.study.sweep import SweepSpec
 
-    tcs = {"soft": _floats(a.soft_tcs), "event": _floats(a.event_tcs), "soft, viscous walls": _floats(a.viscous_tcs)}
-    alphas = {"soft": _floats(a.alphas), "event": _floats(a.alphas), "soft, viscous walls": [2.0]}
+    tcs = {"soft": _floats(a.soft_tcs), "event": _floats(a.event_tcs), "event, TC alone": _floats(a.tc_alone_tcs),
+           "soft, viscous walls": _floats(a.viscous_tcs)}
+    alphas = {n: _floats(a.alphas) for n in tcs} | {"soft, viscous walls": [2.0]}
     base = {**PAPER, "periods": a.periods, "transient": a.transient}
     return {name: SweepSpec(name.replace(", ", "-").replace(" ", "-"), {**base, **extra},
                             {"contact_time": tcs[name], "alpha": alphas[name]}, _seeds(a.seeds))
@@ -84,32 +88,31 @@ def report(a, sp: dict) -> None:
     from vibrobed.study.sweep import gather
 
     ds = {name: gather(Path(a.out) / spec.name, spec) for name, spec in sp.items()}
-    print(f"rough disks, soft against event: N = 100, eps = 0.9, mu = 0.5 with rotation, wall factor 20, "
-          f"{a.transient} + {a.periods} periods, seeds {a.seeds}; mean ± s.e. over seeds; soft: "
-          f"Coulomb walls mu_w = 0.5, dt = t_c/200; z = (event - soft)/sqrt(se_e^2 + se_s^2); J_u = sign·sqrt of the "
-          f"seed mean of Ĵ², z on Ĵ²; last column: the soft bed with the paper's viscous side walls (mu_w = inf)")
+    print(f"rough disks, soft against hard: N = 100, eps = 0.9, mu = 0.5 with rotation, wall factor 20, "
+          f"{a.transient} + {a.periods} periods, seeds {a.seeds}; mean ± s.e. over seeds; soft: Coulomb walls "
+          f"mu_w = 0.5, dt = t_c/200; each other column: its value, then z = (it - soft)/sqrt(se^2 + se_soft^2); "
+          f"J_u = sign·sqrt of the seed mean of Ĵ², z on Ĵ²")
     names = list(ds)
-    print(f"{'t_c':>8} {'alpha':>5} {'obs':>6} " + " ".join(f"{n:>30}" for n in names[:2]) + f" {'z':>7}  "
-          + (f"{names[2]:>30}" if len(names) > 2 else "") + "  seeds")
+    print(f"{'t_c':>8} {'alpha':>5} {'obs':>6} {names[0]:>30} " + " ".join(f"{n:>38}" for n in names[1:]) + "  seeds")
     tcs = sorted({t for d in ds.values() for t in d["contact_time"].values.tolist()}, reverse=True)
     alphas = sorted({x for d in ds.values() for x in d["alpha"].values.tolist()})
+    nan3 = (math.nan, math.nan, 0)
     for tc in tcs:
         for al in alphas:
-            cell = {}
-            for n, d in ds.items():
-                if tc in d["contact_time"].values and al in d["alpha"].values:
-                    cell[n] = d.sel(contact_time=tc, alpha=al)
+            cell = {n: d.sel(contact_time=tc, alpha=al) for n, d in ds.items()
+                    if tc in d["contact_time"].values and al in d["alpha"].values}
             if not cell:
                 continue
             for k in OBS:
-                st = {n: _stat(c[k].values.astype(float)) if k in c else (math.nan, math.nan, 0) for n, c in cell.items()}
-                (ms, ss, ns), (me, se, ne) = st.get("soft", (math.nan,) * 3), st.get("event", (math.nan,) * 3)
-                z = (me - ms) / math.sqrt(se**2 + ss**2) if math.isfinite(se) and math.isfinite(ss) else math.nan
-                third = st.get("soft, viscous walls")
+                st = {n: _stat(cell[n][k].values.astype(float)) if n in cell and k in cell[n] else nan3 for n in names}
+                ms, ss, _ = st[names[0]]
+                cols = [f"{_show(k, ms, ss):>30}"]
+                for n in names[1:]:
+                    m, se, _ = st[n]
+                    z = (m - ms) / math.sqrt(se**2 + ss**2) if math.isfinite(se) and math.isfinite(ss) else math.nan
+                    cols.append(f"{_show(k, m, se):>30} {z:>7.2f}" if n in cell else f"{'':>38}")
                 name = "J_u" if k == "J2_u" else k
-                print(f"{tc:>8g} {al:>5g} {name:>6} {_show(k, ms, ss):>30} {_show(k, me, se):>30} {z:>7.2f}  "
-                      + (f"{_show(k, third[0], third[1]):>30}" if third else f"{'':>30}")
-                      + f"  {ns}/{ne}" + (f"/{third[2]}" if third else ""))
+                print(f"{tc:>8g} {al:>5g} {name:>6} " + " ".join(cols) + "  " + "/".join(str(st[n][2]) for n in names))
     print("\ncost of the shaking per period, preparation excluded (median over the finished runs, side by side in "
           "this study) [s]")
     for tc in tcs:
@@ -120,10 +123,10 @@ def report(a, sp: dict) -> None:
             ratio = row["soft"] / row["event"] if "soft" in row and "event" in row else math.nan
             print(f"{tc:>8g}  " + "  ".join(f"{n} {v:.3g}" for n, v in row.items()) + f"   soft/event {ratio:.3g}")
     if a.figure:
-        figure(a.figure, ds)
+        figure(a.figure, ds, a.transient, a.periods)
 
 
-def figure(path: str, ds: dict) -> None:
+def figure(path: str, ds: dict, transient: int, periods: int) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -135,6 +138,7 @@ def figure(path: str, ds: dict) -> None:
     fig, axes = plt.subplots(len(alphas), len(OBS), figsize=(3.0 * len(OBS), 2.7 * len(alphas)), squeeze=False,
                              constrained_layout=True)
     style = {"soft": ("C0", "o", "soft, $\\mu_w$ = 0.5"), "event": ("C1", "s", "event (rough hard disks)"),
+             "event, TC alone": ("C3", "D", "event, no resting rule"),
              "soft, viscous walls": ("C2", "^", "soft, viscous walls ($\\mu_w = \\infty$)")}
     for i, al in enumerate(alphas):
         for j, k in enumerate(OBS):
@@ -159,7 +163,7 @@ def figure(path: str, ds: dict) -> None:
             ax.set_ylabel(labels[k])
             ax.set_title(f"$\\alpha$ = {al:g}", fontsize=9)
     axes[0, 0].legend(fontsize=7)
-    fig.suptitle("Rough disks ($\\mu$ = 0.5, rotation), N = 100, 20 + 180 periods: soft against hard as $t_c$ falls "
+    fig.suptitle(f"Rough disks ($\\mu$ = 0.5, rotation), N = 100, {transient} + {periods} periods: soft against hard as $t_c$ falls "
                  "(mean ± s.e. over seeds)", fontsize=10)
     fig.savefig(path, dpi=130)
     print(f"\nfigure: {path}")
@@ -170,6 +174,8 @@ def main(argv=None) -> None:
     p.add_argument("--out", required=True, help="the study's directory")
     p.add_argument("--soft-tcs", default="0.01,0.00316,0.001,0.0003")
     p.add_argument("--event-tcs", default="0.01,0.00316,0.001,0.0003,0.0001")
+    p.add_argument("--tc-alone-tcs", default="0.01,0.00316,0.001,0.0003,0.0001",
+                   help="the event engine without its resting rule (event_resting = false)")
     p.add_argument("--viscous-tcs", default="0.01,0.00316,0.001", help="the soft bed with viscous walls (α = 2)")
     p.add_argument("--alphas", default="2,3")
     p.add_argument("--seeds", default="0-2")
