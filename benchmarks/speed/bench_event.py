@@ -1,6 +1,7 @@
 """The event-driven engine's cost: per period against the soft engine, and against N.
 
-    python -m benchmarks.speed.bench_event speed [--periods 4 --transient 1 --seeds 3 --prep DIR]
+    python -m benchmarks.speed.bench_event speed [--periods 4 --transient 1 --seeds 3 --prep DIR
+        --rough --soft-dt-fraction 200]
     python -m benchmarks.speed.bench_event scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
         --tcs 0.001 --alphas 2]
 
@@ -8,6 +9,9 @@
 t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 cs (α = 2, seeds 0..k-1; the
 median over the seeds, since the collisions per period vary from period to period), one after the other in one
 process, so the figures share the machine's state. ``--prep DIR`` keeps the prepared beds (shared by both).
+``--rough``: both engines with pair friction μ = 0.5 and rotation (the walls follow the pairs: μ_w = 0.5), the soft
+one at dt = t_c/``--soft-dt-fraction`` (200: the step that resolves the side walls' tangential slip, as in the
+experiment ``models``).
 
 ``scale``: the event engine at N = 100, 1000, 10⁴ with the paper's bed depth (N/100 · 13 d0 wide, about 7.7
 layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft
@@ -33,16 +37,19 @@ from vibrobed.runner.protocol import Runner
 
 
 def speed(a) -> None:
-    print(f"wall time per period of the shaking (alpha = 2, {a.transient} + {a.periods} periods, N = 100; median over "
-          f"seeds 0..{a.seeds - 1})")
+    rough = {"friction_coefficient": 0.5, "rotation": True} if a.rough else {}
+    soft_extra = {**rough, "dt_fraction": a.soft_dt_fraction} if a.rough else {}
+    what = f"rough disks mu = mu_w = 0.5 with rotation, soft at dt = t_c/{a.soft_dt_fraction:g}" if a.rough else "the paper's model"
+    print(f"wall time per period of the shaking ({what}; alpha = 2, {a.transient} + {a.periods} periods, N = 100; "
+          f"median over seeds 0..{a.seeds - 1})")
     print(f"{'t_c':>8} {'soft s/period':>14} {'event s/period':>15} {'soft/event':>11} {'events/period':>14} "
           f"{'events/s':>10} {'TC share':>9} {'rest share':>10}")
     per = a.periods + a.transient
     with prepared_dir(a.prep) as prep:
         for tc in (0.01, 0.00316, 0.001, 0.0001, 0.00001):
-            soft = ([run_summary("soft", tc, 2.0, sd, a.periods, a.transient, prep) for sd in range(a.seeds)]
+            soft = ([run_summary("soft", tc, 2.0, sd, a.periods, a.transient, prep, soft_extra) for sd in range(a.seeds)]
                     if tc >= 0.001 else [])
-            ev = [run_summary("event", tc, 2.0, sd, a.periods, a.transient, prep) for sd in range(a.seeds)]
+            ev = [run_summary("event", tc, 2.0, sd, a.periods, a.transient, prep, rough) for sd in range(a.seeds)]
             t_ev = float(np.median([r.seconds_per_period for r in ev]))
             n_ev = float(np.median([r.events / per for r in ev]))
             rate = float(np.median([r.events / per / r.seconds_per_period for r in ev]))
@@ -109,6 +116,8 @@ def main(argv=None) -> None:
     p.add_argument("--seeds", type=int, default=3, help="speed: seeds 0..k-1")
     p.add_argument("--tcs", default=None, help="scale: contact times [cs] (default 0.001)")
     p.add_argument("--alphas", default=None, help="scale: accelerations (default 2)")
+    p.add_argument("--rough", action="store_true", help="speed: pair and wall friction mu = 0.5 with rotation")
+    p.add_argument("--soft-dt-fraction", type=float, default=200.0, help="speed --rough: the soft runs' dt = t_c/this")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     run_mode(MODES, p.parse_args(argv))
 

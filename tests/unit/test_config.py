@@ -83,3 +83,11 @@ def test_tangential_resolution_warning_for_rotation_and_friction():
     assert tangential_rate(fast) == pytest.approx(100.0 * -math.log(0.9) / 0.01, rel=1e-12)
     assert any("wall_tangential_factor = 100" in w and "use dt_fraction >= 211" in w for w in warnings_for(fast))
     assert tangential_rate(RunConfig(wall_tangential_factor=10.0)) is None  # slower than the paper's walls
+
+
+def test_the_step_warnings_concern_runs_that_step_only():
+    # the event engine takes no step: its collisions are events (its soft preparation runs at its own t_c)
+    rough = RunConfig(engine="event", friction_coefficient=0.5, rotation=True, contact_time=0.001)
+    assert not any("dt_fraction" in w for w in warnings_for(rough))
+    assert not any("dt_fraction" in w for w in warnings_for(rough.replace(dt_fraction=17)))
+    assert any("use dt_fraction >= 112" in w for w in warnings_for(rough.replace(engine="soft")))

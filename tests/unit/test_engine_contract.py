@@ -1,8 +1,9 @@
 """The engine contract: both engines behind one interface, built by one factory, restored from 0.2 files.
 
 The checkpoints in ``tests/data/checkpoint_0.2_*.npz`` were written by vibrobed 0.2.0 (the
-layout before the engine contract) after 3 of 5 periods of the configs below; restoring one
-and finishing the run must give the very numbers of an uninterrupted run of this version.
+layout before the engine contract) after 3 of 5 periods of the configs below; restoring one gives the
+file's state, and, on a machine whose arithmetic settles the bed 0.2 settled, finishing the run must give
+the very numbers of an uninterrupted run of this version.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 from vibrobed import ENGINE_NAMES, ConfigError, Container, Engine, RunConfig, from_mapping, make_engine
 from vibrobed.config import read_toml
 from vibrobed.engines.registry import engine_kind
+from vibrobed.runner.checkpoint import write as write_checkpoint
 from vibrobed.runner.protocol import Runner
 from vibrobed.runner.results import ENGINE_KEYS
 
@@ -60,27 +62,55 @@ def test_state_round_trip_through_the_factory(name):
     assert a.averages() == b.averages() and a.diagnostics() == b.diagnostics()
 
 
+TIMINGS = ("wall_time_s", "steps_per_s", "events_per_s", "settle_wall_s")
+# a 0.2 checkpoint written during the measurement has no fine blocks: the unbiased J's keys stay undefined
+# (4 periods make 2 blocks, too few for Ĵ²'s pairs one block apart in the whole run too)
+UNBIASED = ("J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem")
+
+
+def _finish(runner) -> dict:
+    while not runner.done():
+        runner.advance_period()
+    s = runner.result().summary
+    return {k: v for k, v in s.items() if k not in TIMINGS}
+
+
 @pytest.mark.parametrize("name", sorted(CONFIGS_0_2))
-def test_a_0_2_checkpoint_restores_and_finishes_bit_identically(name):
+def test_a_0_2_checkpoint_restores_and_finishes_bit_identically(name, tmp_path):
     c = CONFIGS_0_2[name]
+    path = DATA / f"checkpoint_0.2_{name}.npz"
+    with np.load(path) as z:
+        saved = {k: z[k] for k in z.files}
+    resumed = Runner(c)
+    resumed.restore(path)
+    assert resumed.period == 3 and resumed.h_cm0 == saved["h_cm0"]
+    assert np.array_equal(resumed.rest_positions, saved["rest_positions"])
+    # the engine's state is the file's, array for array (the event engine's spin column, new in 0.3, is zero)
+    for k, v in resumed.sim.get_state().items():
+        v, w = np.asarray(v), saved[k]
+        if k == "ev_st":
+            assert not v[:, w.shape[1]:].any()
+            v = v[:, :w.shape[1]]
+        assert np.array_equal(v, w), k
     whole = Runner(c)
     whole.prepare()
-    while not whole.done():
-        whole.advance_period()
-    resumed = Runner(c)
-    resumed.restore(DATA / f"checkpoint_0.2_{name}.npz")
-    assert resumed.period == 3
-    while not resumed.done():
-        resumed.advance_period()
-    a, b = whole.result().summary, resumed.result().summary
-    for k in ("wall_time_s", "steps_per_s", "events_per_s", "settle_wall_s"):
-        a.pop(k), b.pop(k)
-    # a 0.2 checkpoint written during the measurement has no fine blocks: the unbiased J's keys stay undefined
-    # (4 periods make 2 blocks, too few for Ĵ²'s pairs one block apart in the whole run too)
-    unbiased = ("J2_u", "J_u", "J2_u_p", "J2_u_sem", "J2_u_2B", "roll", "roll_sem")
-    assert a["roll"] is not None and all(b.pop(k) is None for k in unbiased)
-    assert {k: v for k, v in a.items() if k not in unbiased} == b
-    assert np.array_equal(whole.sim.positions, resumed.sim.positions)
+    if np.array_equal(whole.rest_positions, saved["rest_positions"]):
+        # this machine reproduces 0.2's arithmetic: the restored run must end where an uninterrupted one does
+        a, b = _finish(whole), _finish(resumed)
+        assert a["roll"] is not None and all(b.pop(k) is None for k in UNBIASED)
+        assert {k: v for k, v in a.items() if k not in UNBIASED} == b
+        assert np.array_equal(whole.sim.positions, resumed.sim.positions)
+        return
+    # the soft kernels' fast-math arithmetic is compiled for the CPU, so another CPU settles another bed than the
+    # one 0.2 wrote (the event engine's bed is the soft one's); then the restored run must go on as any run of this
+    # version does: a checkpoint written a period later resumes and finishes bit-identically to it
+    resumed.advance_period()
+    write_checkpoint(resumed, tmp_path / "ckpt.npz")
+    again = Runner(c)
+    again.restore(tmp_path / "ckpt.npz")
+    a, b = _finish(resumed), _finish(again)
+    assert {k: v for k, v in a.items() if k not in UNBIASED} == {k: v for k, v in b.items() if k not in UNBIASED}
+    assert np.array_equal(resumed.sim.positions, again.sim.positions)
 
 
 def test_a_checkpoint_of_another_config_is_refused():

@@ -54,7 +54,8 @@ def side_tangential_factor(config) -> float:
 def warnings_for(config: RunConfig) -> list[str]:
     """Legal but dubious settings, each as a one-line warning."""
     out = []
-    rate = tangential_rate(config)
+    kind = engine_kind(config.engine)
+    rate = tangential_rate(config) if kind.TIME_STEPPED else None  # the step's warnings: runs that step
     dt = config.contact_time / config.dt_fraction
     if rate is not None and rate * dt > TANGENTIAL_RESOLUTION:
         need = math.ceil(rate * config.contact_time / TANGENTIAL_RESOLUTION)
@@ -67,7 +68,7 @@ def warnings_for(config: RunConfig) -> list[str]:
     b = _budget(config)
     if b["log_total"] > math.log(WARN_STEPS) or b["log_seconds"] > math.log(WARN_SECONDS):
         out.append(f"{budget_text(config)}; max_steps = {config.max_steps:.3g}")
-    if config.dt_fraction < 20:
+    if kind.TIME_STEPPED and config.dt_fraction < 20:
         out.append(f"dt_fraction = {config.dt_fraction:g} < 20: fewer than 20 steps per contact resolve it poorly")
     p = contact_parameters_or_error(config.restitution, config.contact_time)
     layers = config.n_grains / max(1, max_grains_in_box(config.box_width, config.diameter))
@@ -79,4 +80,4 @@ def warnings_for(config: RunConfig) -> list[str]:
         )
     if config.periods < 20:
         out.append(f"periods = {config.periods} < 20: averages over so few periods are noisy")
-    return out + engine_kind(config.engine).warnings(config)
+    return out + kind.warnings(config)

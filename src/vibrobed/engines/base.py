@@ -144,6 +144,7 @@ class EngineKind(Protocol):
     DESCRIPTION: str
     SETTINGS: tuple[str, ...]  # the config fields it owns (ignored by other engines)
     ALWAYS_KEYED: tuple[str, ...]  # of those, the ones kept in its run keys even at their defaults
+    TIME_STEPPED: bool  # its run advances by the step dt = t_c/dt_fraction (the step's warnings concern it)
 
     def check(self, config) -> str | None:
         """A one-line reason why this engine cannot run ``config`` (None: it can)."""

@@ -44,7 +44,8 @@ def plot_onsets(table: dict[float, Onset], ax=None, alphas=None):
     ax.set_xlabel("contact time t_c [cs]")
     ax.set_ylabel("onset α_c (90 % interval)")
     ax.set_title("Onset of convection: bootstrap over seeds", fontsize=10)
-    ax.legend(fontsize=8, loc="upper right")
+    if ax.get_legend_handles_labels()[0]:  # a sweep with no onset found draws no labelled marks
+        ax.legend(fontsize=8, loc="upper right")
     return ax
 
 

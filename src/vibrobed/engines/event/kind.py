@@ -19,6 +19,7 @@ SETTINGS = ("event_samples_per_period", "event_cap_per_period", "event_prepare_c
             "event_tc_time", "event_core_slack")
 # event runs made before resting contacts existed ran the TC model alone: their keys must differ from the runs since
 ALWAYS_KEYED = ("event_resting",)
+TIME_STEPPED = False  # collisions are events; only its soft preparation steps, at its own contact time
 
 # Rough wall time of one period per grain (benchmarks/speed/bench_event.py speed and scale, with resting contacts):
 # 5e-5 to 1.3e-4 s at t_c = 0.001 cs (N = 100 to 10⁴, α 2 to 6); below, it grows by ×1.6 (N = 100) to ×18

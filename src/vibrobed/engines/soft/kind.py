@@ -15,6 +15,7 @@ NAME = "soft"
 DESCRIPTION = "time-stepped soft spheres (the paper)"
 SETTINGS: tuple[str, ...] = ()
 ALWAYS_KEYED: tuple[str, ...] = ()
+TIME_STEPPED = True
 
 
 def check(config) -> str | None:
