@@ -67,6 +67,17 @@ def test_a_sticking_impact_reverses_the_slip_by_beta0(beta0):
     assert pair_vn(s, nx, nz) == pytest.approx(-0.9 * pair_vn(before, nx, nz), rel=1e-12)
 
 
+@pytest.mark.parametrize("vt", [0.3, -1.2])
+def test_a_sticking_impact_without_tangential_restitution_leaves_a_disk_rolling_at_two_thirds(vt):
+    # β0 = 0 ends the slip: a disk without spin leaves the bottom rolling (ω R = −v_t for t = (1, 0)) at 2/3 of its
+    # tangential speed, the end state of a sliding disk (m_t = m/3 at a wall: Δv_t = −v_t/3), whatever ε and μ
+    for eps, mu in ((0.9, 10.0), (0.5, 1.0)):
+        vx, vz, w = rough_wall(vt, -1.0, 0.0, 0.0, -1.0, R, M, INERTIA, eps, mu, 0.0)
+        assert vx == pytest.approx(2.0 / 3.0 * vt, rel=1e-12)
+        assert w * R == pytest.approx(-vx, rel=1e-12)
+        assert vz == pytest.approx(eps, rel=1e-12)
+
+
 def contact_angular_momentum(s, nx, nz):
     """About the contact point: the spins plus each grain's orbital part (grain i at −R n, j at +R n)."""
     return INERTIA * (s[2] + s[5]) + M * R * (-(nx * s[1] - nz * s[0]) + (nx * s[4] - nz * s[3]))

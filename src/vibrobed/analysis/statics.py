@@ -3,15 +3,15 @@
 The event engine's resting rule (docs/event-engine.md, "Resting contacts") fixes a grain on its support while the
 bed is pressed onto the bottom. With the paper's viscous tangential dashpot, whose t_c → 0 limit stops any sliding,
 that is the limit of the soft bed. With Coulomb friction μ it is the limit only where forces exist that hold every
-resting grain: each contact pushes (f_n ≥ 0) and stays inside its friction cone (|f_t| ≤ μ f_n), and every grain's
+resting grain: each contact pushes (f_n ≥ 0) and stays inside its friction cone (``|f_t| ≤ μ f_n``), and every grain's
 forces (and, where grains rotate, its torques) balance its load. That is the static problem of contact dynamics
 (Moreau's method solves its dynamic counterpart); here it is a linear programme.
 
 :func:`unbalanced_loads` finds, per grain, the least extra force that a set of admissible contact forces still
 leaves unbalanced: 0 where friction can hold the grain, up to its whole load where it cannot (a disk on the apex of
 another, tilted by θ, with μ = 0 needs tan θ of its load). The loads are the grains' weights in the frame of the
-container, all along −z (in the shaken box m|a(t)| with a(t) = −g + A0ω² sin ωt < 0 while the bed is pressed; the
-answer does not depend on |a|). Equal masses: a load of 1 per grain.
+container, all along −z (in the shaken box ``m |a(t)|`` with a(t) = −g + A0ω² sin ωt < 0 while the bed is pressed; the
+answer does not depend on ``|a|``). Equal masses: a load of 1 per grain.
 """
 
 from __future__ import annotations
@@ -53,10 +53,10 @@ def unbalanced_loads(positions, radius: float, width: float, *, mu_pair: float, 
     """Per grain of ``positions`` (all of them held at rest, the container frame), the least force that no
     admissible set of contact forces balances, in units of the grain's load.
 
-    Contact forces: a normal push f_n ≥ 0 and a tangential force |f_t| ≤ μ f_n (μ = inf: unbounded, the limit of
+    Contact forces: a normal push f_n ≥ 0 and a tangential force ``|f_t| ≤ μ f_n`` (μ = inf: unbounded, the limit of
     a viscous dashpot; 0: frictionless), μ by partner (``mu_pair``, ``mu_bottom``, ``mu_side``). Every grain's
     forces balance its load (0, −1) plus a slack s; with ``rotation`` its torques balance too (Σ f_t = 0 over
-    its contacts, torque over radius). The programme minimises Σ |s| (scipy's HiGHS) and returns |s| per grain:
+    its contacts, torque over radius). The programme minimises the sum of the slacks' magnitudes (scipy's HiGHS) and returns it per grain:
     0 (to the solver's tolerance, 1e-9) where friction can hold it.
     """
     from scipy.optimize import linprog
