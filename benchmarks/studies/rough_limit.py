@@ -162,7 +162,8 @@ def figure(path: str, ds: dict, transient: int, periods: int) -> None:
             ax.set_xlabel("$t_c$ [cs]")
             ax.set_ylabel(labels[k])
             ax.set_title(f"$\\alpha$ = {al:g}", fontsize=9)
-    axes[0, 0].legend(fontsize=7)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
     fig.suptitle(f"Rough disks ($\\mu$ = 0.5, rotation), N = 100, {transient} + {periods} periods: soft against hard as $t_c$ falls "
                  "(mean ± s.e. over seeds)", fontsize=10)
     fig.savefig(path, dpi=130)

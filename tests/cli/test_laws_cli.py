@@ -70,3 +70,12 @@ def test_params_reports_every_partner_of_a_law():
         for tag in ("quarter", "ref", "four"):
             assert s[f"t_c_{where}_at_{tag}_v_ref"] > 0
     assert s["t_c_pair_at_quarter_v_ref"] / s["t_c_pair_at_four_v_ref"] == pytest.approx(16 ** 0.2, rel=1e-9)
+
+
+def test_no_resting_runs_the_event_engine_without_its_resting_rule():
+    from vibrobed.cli.main import _build_config, build_parser
+
+    args = build_parser().parse_args(["run", "--engine", "event", "--friction", "0.5", "--no-resting"])
+    assert _build_config(args).event_resting is False
+    assert _build_config(build_parser().parse_args(["run", "--engine", "event"])).event_resting is True
+

@@ -91,3 +91,7 @@ def test_the_step_warnings_concern_runs_that_step_only():
     assert not any("dt_fraction" in w for w in warnings_for(rough))
     assert not any("dt_fraction" in w for w in warnings_for(rough.replace(dt_fraction=17)))
     assert any("use dt_fraction >= 112" in w for w in warnings_for(rough.replace(engine="soft")))
+    # its resting rule holds grains that Coulomb friction cannot: said, and silent without the rule or the friction
+    assert any("resting rule holds" in w and "--no-resting" in w for w in warnings_for(rough))
+    assert not any("resting rule" in w for w in warnings_for(rough.replace(event_resting=False)))
+    assert not any("resting rule" in w for w in warnings_for(RunConfig(engine="event", contact_time=0.001)))

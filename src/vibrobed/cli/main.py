@@ -44,7 +44,8 @@ RUN_FLAGS = {
     "engine": ("--engine", " or ".join(f"{n} ({engine_kind(n).DESCRIPTION})" for n in ENGINE_NAMES)),
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
-FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {"rotation": "--rotation", "clip_normal": "--limit-damping"}
+FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {
+    "rotation": "--rotation", "clip_normal": "--limit-damping", "event_resting": "--no-resting"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -113,6 +114,8 @@ def _build_config(args):
             data[field] = v
     if getattr(args, "rotation", False):
         data["rotation"] = True
+    if getattr(args, "no_resting", False):
+        data["event_resting"] = False
     if getattr(args, "limit_damping", False):  # the flag overrides the file, in either spelling
         data.pop("limit_damping", None)
         data["clip_normal"] = True
@@ -309,6 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="write DIR/result.nc and DIR/summary.json")
     r.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
     r.add_argument("--rotation", action="store_true", help="grains rotate (moment of inertia m d^2/8)")
+    r.add_argument("--no-resting", action="store_true",
+                   help="event engine: no resting rule, the TC model alone (event_resting = false)")
     r.add_argument("--limit-damping", action="store_true",
                    help="no attractive normal force: the dashpot cannot pull (limit_damping; off in the paper's model)")
     r.add_argument("--fields", action="store_true",

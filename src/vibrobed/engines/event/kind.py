@@ -71,7 +71,13 @@ def _preparation_refusal(config) -> str | None:
 
 
 def warnings(config) -> list[str]:
-    """The event engine has no step to warn about (its soft preparation runs at its own contact time)."""
+    """The event engine has no step to warn about (its soft preparation runs at its own contact time); with
+    Coulomb friction between grains its resting rule holds grains that friction cannot (docs/event-engine.md,
+    "Resting grains with friction")."""
+    if config.event_resting and config.friction_coefficient is not None:
+        return [f"event_resting with friction_coefficient = {config.friction_coefficient:g}: the resting rule holds "
+                f"resting grains fixed whatever friction could hold (a quarter to three quarters of them where "
+                f"mu = 0.5 cannot, docs/event-engine.md); --no-resting (event_resting = false) runs the TC model alone"]
     return []
 
 
