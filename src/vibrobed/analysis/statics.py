@@ -56,8 +56,9 @@ def unbalanced_loads(positions, radius: float, width: float, *, mu_pair: float, 
     Contact forces: a normal push f_n ≥ 0 and a tangential force ``|f_t| ≤ μ f_n`` (μ = inf: unbounded, the limit of
     a viscous dashpot; 0: frictionless), μ by partner (``mu_pair``, ``mu_bottom``, ``mu_side``). Every grain's
     forces balance its load (0, −1) plus a slack s; with ``rotation`` its torques balance too (Σ f_t = 0 over
-    its contacts, torque over radius). The programme minimises the sum of the slacks' magnitudes (scipy's HiGHS) and returns it per grain:
-    0 (to the solver's tolerance, 1e-9) where friction can hold it.
+    its contacts, torque over radius). The programme minimises the sum of the slacks' magnitudes (scipy's
+    HiGHS) and returns it per grain: 0 (to the solver's tolerance, 1e-9) where friction can hold it. Where a
+    load cannot be balanced, how it is split among grains is one of the minimisers; the total is defined.
     """
     from scipy.optimize import linprog
     from scipy.sparse import coo_matrix
