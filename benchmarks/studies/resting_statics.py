@@ -1,14 +1,14 @@
 """Does Coulomb friction hold the event engine's resting bed? The resting rule against contact statics.
 
     python -m benchmarks.studies.resting_statics [--tc 0.001 --alpha 2 --seeds 0-2 --transient 5 --periods 20
-        --phases 0.55,0.75,0.95 --tol-factor 1]
+        --per-period 20 --tols 0,1e-5,1e-4,1e-3 --prep DIR]
 
 The event engine holds a resting grain fixed on its support while the bed is pressed onto the bottom
 (docs/event-engine.md, "Resting contacts"). For the paper's viscous tangential dashpot, whose t_c → 0 limit stops
 all sliding, that is the soft bed's limit. With Coulomb friction it is the limit only where admissible contact
 forces exist: pushes inside the friction cones that balance every resting grain's load (and torque, with rotation).
-At the given phases of each measured period (ωt/2π; the bed is pressed while a(t) = −g + A0ω² sin ωt < 0), the
-resting grains' packing is handed to :func:`vibrobed.analysis.statics.unbalanced_loads`: the least load that no
+At ``--per-period`` evenly spaced phases of each measured period, those where the bed is pressed (a(t) = −g + A0ω²
+sin ωt < 0) and some grain rests, the resting grains' packing is handed to :func:`vibrobed.analysis.statics.unbalanced_loads`: the least load that no
 admissible forces balance, 0 where friction can hold a grain. Printed per model and contact tolerance: the resting
 grains per snapshot, the share of them with no contact at all, the share that a minimising force set leaves
 unbalanced (> 1e-6 of a load), and the unbalanced load per resting grain.
@@ -27,6 +27,7 @@ from benchmarks.protocol_runs import prepared_dir
 from benchmarks.studies.soft_vs_event_sweep import _seeds
 from vibrobed.analysis.statics import unbalanced_loads
 from vibrobed.config import RunConfig
+from vibrobed.engines.common import contact_model
 from vibrobed.engines.event.kernels.layout import ST_REST
 from vibrobed.runner.protocol import Runner
 
@@ -60,11 +61,11 @@ def snapshots(config: RunConfig, prep: str, transient: int, periods: int, per_pe
 
 
 def friction_of(config: RunConfig) -> dict:
-    """The statics' friction coefficients and rotation of ``config`` (no μ: the viscous law's limit, inf)."""
-    mu = math.inf if config.friction_coefficient is None else config.friction_coefficient
-    side = mu if config.wall_friction is None else config.wall_friction
-    bottom = mu if config.bottom_friction is None else config.bottom_friction
-    return {"mu_pair": mu, "mu_bottom": bottom, "mu_side": side, "rotation": bool(config.rotation)}
+    """The statics' friction coefficients and rotation of ``config``: each partner's Coulomb μ as the contact model
+    resolves it (the walls follow the pairs when unset), inf where its law is the viscous one (its t_c → 0 limit)."""
+    m = contact_model(config)
+    coulomb = {"mu_pair": (m.coulomb, m.friction), "mu_bottom": m.bottom_coulomb, "mu_side": m.side_coulomb}
+    return {k: float(mu) if on else math.inf for k, (on, mu) in coulomb.items()} | {"rotation": bool(config.rotation)}
 
 
 def main(argv=None) -> None:
@@ -87,7 +88,7 @@ def main(argv=None) -> None:
           f"  snapshots")
     with prepared_dir(a.prep) as prep:
         for name, extra in MODELS.items():
-            shots, d = [], None
+            shots = []
             for seed in _seeds(a.seeds):
                 c = RunConfig(engine="event", contact_time=a.tc, alpha=a.alpha, seed=seed, periods=a.periods,
                               transient=a.transient, **extra)

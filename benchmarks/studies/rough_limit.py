@@ -6,7 +6,7 @@
     python -m benchmarks.studies.rough_limit --out DIR --report-only   (the table and figure of what has finished)
 
 The paper's bed (N = 100, ε = 0.9, wall factor 20, 20 + 180 periods) with pair friction μ = 0.5 and rotation,
-run three ways (docs/event-engine.md, "Rough disks: the limit"):
+run four ways (docs/event-engine.md, "Rough disks: soft against hard as t_c falls"):
 
 - ``soft``: the soft engine with Coulomb side walls and bottom μ_w = 0.5 (the walls follow the pairs),
   dt = t_c/200 as in the experiment ``models``;
@@ -18,7 +18,8 @@ run three ways (docs/event-engine.md, "Rough disks: the limit"):
 Each is a sweep over contact_time × alpha × seeds in ``DIR/<name>/`` (``sweep.nc``), the runs shared in
 ``DIR/runs`` (resumable: a finished run is never redone, an interrupted one resumes from its checkpoint). Runs at
 t_c ≥ 0.001 cs go first, the costly ones after, so a stopped study still has its large-t_c rows. Printed per t_c,
-α and observable: mean ± s.e. over seeds of each and z = (event − soft)/sqrt(se_e² + se_s²); J_u is the signed
+α and observable: mean ± s.e. over seeds of each, and for each bed but the soft one z = (it − soft)/sqrt(se² +
+se_soft²); J_u is the signed
 square root of the seed mean of Ĵ² (z on Ĵ²). Then the cost of the shaking per period (preparation excluded) of
 each engine, measured side by side in this study's runs.
 """

@@ -78,4 +78,3 @@ def test_no_resting_runs_the_event_engine_without_its_resting_rule():
     args = build_parser().parse_args(["run", "--engine", "event", "--friction", "0.5", "--no-resting"])
     assert _build_config(args).event_resting is False
     assert _build_config(build_parser().parse_args(["run", "--engine", "event"])).event_resting is True
-
