@@ -186,11 +186,12 @@ class Simulation(TimeAverages):
             acc_amp=0.0 if still else float(self.container.acceleration_amplitude), omega=float(self.container.omega),
             dt=self.dt,
         )
-        law_fields = [f for f in engine.Params._fields if f not in common]
+        law_fields = [f for f in engine.Params._fields if f not in common and f != "ct_side"]
         unknown = set(self._constants) - set(law_fields)
         if unknown:
             raise ValueError(f"contact law {self.model.law!r}: {sorted(unknown)} are not law fields of the kernel parameters")
-        return engine.Params(**{f: self._constants.get(f, 0.0) for f in law_fields}, **common)
+        law = {f: self._constants.get(f, 0.0) for f in law_fields}
+        return engine.Params(**law, **common, ct_side=common["side_factor_t"] * law["ct_wall"])
 
     def set_container(self, container: Container, step: int = 0) -> None:
         """Change the vibration (same width) and restart the clock at ``step``."""

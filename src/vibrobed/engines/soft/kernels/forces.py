@@ -69,7 +69,11 @@ def wall_forces(x, z, vx, vz, vscale, ax, az, cand, counts, p):
     floor = p.floor
     rad = 0.5 * p.diam
     dn_w = p.side_factor * dn
-    dt_w = p.side_factor_t * dt_
+    # D̃_t arrives as one factor: multiplied here, side_factor_t · ct_wall · vscale is a product of three loop
+    # constants that the compiler regroups as it likes, and it regroups them differently in the copy of this
+    # function it compiles into each kernel that calls it (a kernel runs the one copy in the process that compiled
+    # it, the other when loaded from the cache); two factors have one rounding (docs/reliability.md, "Determinism")
+    dt_w = p.ct_side
     right = p.width - rad
     n_left = counts[0]
     n_side = n_left + counts[1]

@@ -52,6 +52,7 @@ Params = namedtuple(
         "ct_wall",  # bottom tangential dashpot constant
         "side_factor",  # lateral walls multiply the normal dashpot by this
         "side_factor_t",  # and the tangential dashpot by this (the paper: side_factor)
+        "ct_side",  # the lateral walls' tangential dashpot constant, side_factor_t × ct_wall (see forces.wall_forces)
         "friction",  # Coulomb coefficient μ (0 with the viscous tangential law)
         "side_friction",  # the side walls' Coulomb μ_w (used where the kernel's walls bit 0 is set)
         "bottom_friction",  # the bottom's (bit 1)
