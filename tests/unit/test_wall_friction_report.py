@@ -78,3 +78,27 @@ def test_the_map_draws_one_row_per_pair_model(tmp_path):
     from vibrobed.viz.figures import figure_name
 
     assert figure_name(SweepData(sweep(dies), spec=experiment("wall-friction"))) == "wall_friction"
+
+
+def test_the_event_points_stand_beside_the_soft_bed_at_the_same_tc_with_their_z():
+    spec = experiment("wall-friction-event")
+    assert spec.grid["wall_friction"] == [m for m in WALL_FRICTIONS if math.isfinite(m)]
+    cfgs = [c for _, c in spec.points()]
+    assert {c.engine for c in cfgs} == {"event"} and {c.contact_time for c in cfgs} == {REALISTIC_TC}
+    assert all(not c.event_resting for c in cfgs if c.friction_coefficient)  # rough disks: TC model alone
+    mus = spec.grid["wall_friction"]
+    dims = ("variant", "wall_friction", "seed")
+    shape = (2, len(mus), len(SEEDS))
+    h = np.broadcast_to(np.array([8.0, 8.2, 8.4])[None, None, :], shape)  # mean 8.2, s.e. 0.2/sqrt(3)
+    event = xr.Dataset({k: (dims, np.full(shape, 1.0)) for k in ("J2_u", "sigma", "v0")} | {"h_cm": (dims, h.copy()),
+                       "status": (dims, np.full(shape, "ok"))},
+                       coords={"variant": list(spec.variants), "wall_friction": mus, "seed": SEEDS})
+    soft = sweep(dies)
+    soft["v0"] = soft["sigma"] * 0 + 1.0
+    soft["h_cm"] = xr.zeros_like(soft["sigma"]) + np.array([7.6, 7.8, 8.0])  # mean 7.8, the same s.e.
+    rows = wf.event_rows(event, soft, REALISTIC_TC)
+    assert len(rows) == 2 * len(mus) and rows[0][:3] == ["viscous pairs", "0", "3"]
+    z = 0.4 / math.hypot(0.2 / math.sqrt(3), 0.2 / math.sqrt(3))  # (8.2 − 7.8)/combined s.e. = 2.45
+    assert rows[0][-1].endswith(f"({z:+.1f})") and "8.2 ± 0.12 / 7.8 ± 0.12" in rows[0][-1]
+    alone = wf.event_rows(event, None, REALISTIC_TC)
+    assert alone[0][-1].endswith("/ not yet run")

@@ -283,7 +283,7 @@ def reproduce(out: str | Path = "docs/paper", quick: bool = False, scheduler: st
                     per_run[str(key)] = float(w)
     run_seconds = sum(per_run.values())
     present = [n for n in [*specs, REFINE, REALISTIC_SWEEP, "preparation", "preparation-onsets", "models", "wall-friction",
-                           "wall-friction-controls"]
+                           "wall-friction-controls", "wall-friction-event"]
                if (out / n / "sweep.nc").exists()]
     study = {"without models": study_span(out, [n for n in present if n != "models" and not n.startswith("wall-friction")]),
              "all": study_span(out, present)}

@@ -84,7 +84,7 @@ def _wall_text(seconds: float | None) -> str:
 def build_blocks(out: Path, verdicts: list[Verdict], meta: dict[str, Any]) -> list[tuple]:
     """The report as a list of blocks (heading, paragraph, table, list, image), rendered to Markdown."""
     names = [n for n in ("fig1", "fig1-refine", "fig2", "fig3", "fig4", "walls", "preparation", "preparation-onsets",
-                         "models", "wall-friction", "wall-friction-controls") if (out / n).exists()]
+                         "models", "wall-friction", "wall-friction-controls", "wall-friction-event") if (out / n).exists()]
     mode = meta.get("mode", "unknown")
     b: list[tuple] = [("h1", "Reproduction of Luding et al., Phys. Rev. E 50, R1762 (1994)")]
     b.append(("p", "S. Luding, E. Clément, A. Blumen, J. Rajchenbach, J. Duran, \"Onset of convection in molecular "

@@ -75,6 +75,61 @@ def verdict_rows(ds) -> tuple[list[list[str]], dict[str, tuple[str, str]]]:
     return rows, judged
 
 
+EVENT_VALUES = (("J2_u", "Ĵ²"), ("sigma", "σ"), ("v0", "v0 [mm/cs]"), ("h_cm", "h_cm [mm]"))
+
+
+def _pair_text(hard, soft) -> str:
+    """``hard / soft (z)`` for two :class:`~vibrobed.analysis.stats.Stat` (z of their difference)."""
+    if soft.n == 0:
+        return f"{hard.text()} / not yet run"
+    se = math.hypot(hard.se, soft.se)
+    z = (hard.mean - soft.mean) / se if math.isfinite(se) and se > 0 else math.nan
+    return f"{hard.text()} / {soft.text()} ({z:+.1f})" if math.isfinite(z) else f"{hard.text()} / {soft.text()}"
+
+
+def event_rows(event, soft, tc: float) -> list[list[str]]:
+    """Per pair model and finite μ_w: the event engine's point (sweep ``wall-friction-event``) against the soft
+    bed at t_c = ``tc`` (sweep ``wall-friction``, or ``None``): mean ± s.e. over seeds of each, and z."""
+    from vibrobed.analysis.stats import stat_of
+
+    rows = []
+    for var in event["variant"].values.tolist():
+        for mu in event["wall_friction"].values.tolist():
+            hard = event.sel(variant=var, wall_friction=mu)
+            ok_h = hard["status"] == "ok"
+            s_sel = None
+            if soft is not None and var in soft["variant"].values.tolist():
+                cand = soft.sel(variant=var)
+                tcs = [t for t in cand["contact_time"].values.tolist() if math.isclose(t, tc)]
+                mus = [m for m in cand["wall_friction"].values.tolist() if math.isclose(m, mu)]
+                if tcs and mus:
+                    s_sel = cand.sel(contact_time=tcs[0], wall_friction=mus[0])
+            row = [var, _mu_text(mu), str(int(ok_h.sum()))]
+            for key, _ in EVENT_VALUES:
+                h = stat_of(hard[key].where(ok_h).values)
+                sv = (stat_of(s_sel[key].where(s_sel["status"] == "ok").values) if s_sel is not None
+                      else stat_of([]))
+                row.append(_pair_text(h, sv))
+            rows.append(row)
+    return rows
+
+
+def event_blocks(out: Path, soft) -> list[tuple]:
+    """The hard-disk counterparts of the section's beds at each finite μ_w, beside the soft bed at the same t_c."""
+    from vibrobed.study.experiments import REALISTIC_TC
+
+    event = sweep_or_none(out, "wall-friction-event")
+    if event is None or "wall_friction" not in event.dims:
+        return [("p", "The hard-disk counterparts (`wall-friction-event`) are not yet run.")]
+    pending = unfinished(event)
+    head = (f"**The hard-disk counterparts.** The event engine with the same walls (rough disks without the resting "
+            f"rule, which holds grains that μ = 0.5 cannot), at t_c = {REALISTIC_TC:g} cs, α = 2, beside the soft "
+            f"bed there: each cell is event / soft, mean ± s.e. over seeds, and z of their difference."
+            + (f" Not finished: {pending}." if pending else ""))
+    cols = ["pair model", "side walls' μ_w", "event seeds", *[name + ": event / soft (z)" for _, name in EVENT_VALUES]]
+    return [("p", head), ("table", cols, event_rows(event, soft, REALISTIC_TC))]
+
+
 def wall_friction_blocks(out: Path) -> list[tuple]:
     """The section, or its rule and "not yet run" until the sweep ``out/wall-friction`` has finished."""
     b: list[tuple] = [("h2", "Beyond the paper: wall friction against contact time"),
@@ -98,8 +153,7 @@ def wall_friction_blocks(out: Path) -> list[tuple]:
             if base is not None:
                 same = "the same answer" if answer(*pair) == answer(*base) else "a different answer"
                 b.append(("p", f"Control {var}: {answer(*pair)} at μ_w = {JUDGED_MU:g}, {same} as the box of the paper."))
-    b.append(("p", "The hard-disk counterpart (the event engine with Coulomb disks and walls) is not built yet, so no "
-                   "event point stands beside these."))
+    b += event_blocks(out, ds)
     if (out / "wall-friction" / "wall_friction.png").exists():
         b.append(("img", "wall-friction/wall_friction.png", "J_u (the seed mean of Ĵ², signed square root) and σ "
                                                              "against t_c and the side walls' μ_w, at α = 2."))

@@ -7,6 +7,8 @@ a 20-period transient; the quick versions are smoke tests (fewer points and peri
 
 from __future__ import annotations
 
+import math
+
 from vibrobed.config import ConfigError
 from vibrobed.study.sweep import SweepSpec
 
@@ -23,7 +25,8 @@ FULL = dict(periods=180, transient=20)
 QUICK = dict(periods=20, transient=5)
 
 NAMES = ("fig1", "fig2", "fig3", "fig4", "walls")
-BEYOND = ("models", "preparation", "preparation-onsets", "wall-friction", "wall-friction-controls")  # beyond the paper
+BEYOND = ("models", "preparation", "preparation-onsets", "wall-friction", "wall-friction-controls",
+          "wall-friction-event")  # beyond the paper
 # t_c ≈ 10⁻⁵ s for steel, which the paper calls realistic and never reaches (docs/report.md, "Settling the claims"). The full
 # Fig. 1 and Fig. 4 sweeps add it to the paper's grid; the claims are judged on the paper's grid
 # alone (their rules name its t_c), and the report gives the realistic point a section of its own.
@@ -61,6 +64,14 @@ PAIR_MODELS = {
     "pairs mu = 0.5 + rotation": {"friction_coefficient": 0.5, "rotation": True, "dt_fraction": 200.0},
 }
 CONTROLS = {"L = 13 (1 + 1e-4) d0": {"width": 13.0 * (1 + 1e-4)}, "w = 0.05": {"diameter_spread": 0.05}}
+# The hard-disk counterparts of the two pair models at each finite μ_w (docs/event-engine.md): the event engine at
+# the t_c of the realistic point; rough disks without the resting rule, which holds grains that μ = 0.5 cannot
+# (docs/event-engine.md, "Rough disks: soft against hard as t_c falls").
+EVENT_PAIR_MODELS = {
+    "viscous pairs": {"engine": "event"},
+    "pairs mu = 0.5 + rotation": {"engine": "event", "friction_coefficient": 0.5, "rotation": True,
+                                  "event_resting": False},
+}
 
 
 def experiment(name: str, quick: bool = False) -> SweepSpec:
@@ -97,4 +108,8 @@ def experiment(name: str, quick: bool = False) -> SweepSpec:
         mus = ([0.5, float("inf")] if quick or name == "wall-friction-controls" else WALL_FRICTIONS)
         return SweepSpec(name, {**base, "alpha": 2.0}, {"contact_time": tcs, "wall_friction": mus}, seeds,
                          figure="wall_friction", variants=PAIR_MODELS if name == "wall-friction" else CONTROLS)
+    if name == "wall-friction-event":
+        mus = [0.5] if quick else [m for m in WALL_FRICTIONS if math.isfinite(m)]
+        return SweepSpec(name, {**base, "alpha": 2.0, "contact_time": REALISTIC_TC}, {"wall_friction": mus}, seeds,
+                         figure="", variants=EVENT_PAIR_MODELS)
     raise ConfigError(f"sweep: unknown experiment {name!r} (known: {', '.join(NAMES + BEYOND)}, or a TOML grid file)")
