@@ -102,3 +102,15 @@ def test_the_event_points_stand_beside_the_soft_bed_at_the_same_tc_with_their_z(
     assert rows[0][-1].endswith(f"({z:+.1f})") and "8.2 ± 0.12 / 7.8 ± 0.12" in rows[0][-1]
     alone = wf.event_rows(event, None, REALISTIC_TC)
     assert alone[0][-1].endswith("/ not yet run")
+
+
+def test_the_sigma_map_greys_a_compacted_cell_and_still_writes_its_value():
+    from vibrobed.viz.wall_friction import wall_friction_map
+
+    ds = sweep(dies)
+    ds["sigma"][0, 1, -1, :] = -3.0  # viscous pairs, 0.00316 cs, the paper's wall: the bed compacted
+    axes = wall_friction_map(SweepData(ds))
+    texts = {t.get_text() for t in axes[1].texts}
+    assert "-3" in texts and len(axes[1].texts) == len(TCS) * len(WALL_FRICTIONS)
+    grey = [p for p in axes[1].patches if p.get_facecolor()[:3] == (0.8, 0.8, 0.8)]
+    assert len(grey) == 1 and grey[0].get_xy() == (0.5, len(WALL_FRICTIONS) - 1.5)

@@ -1,7 +1,8 @@
 """The wall-friction study's figure: J_u(t_c, μ_w) and σ(t_c, μ_w) as maps, one row per pair model.
 
 Each cell is the seed mean over the runs at (t_c, μ_w): J_u = sign·sqrt of the seed mean of Ĵ² (the unbiased
-convection strength the report judges), and σ on a log scale, with the value written in the cell. μ_w = inf is
+convection strength the report judges), and σ on a log scale, with the value written in the cell (grey where the
+seed mean of σ is ≤ 0: a bed held by its walls compacts, h_cm < h_cm,0). μ_w = inf is
 the paper's viscous side wall. What the maps show is judged in :mod:`vibrobed.reproduction.wall_friction`.
 """
 
@@ -20,14 +21,22 @@ def _label(mu: float) -> str:
     return "∞ (paper)" if math.isinf(mu) else f"{mu:g}"
 
 
-def _cells(ax, values, tcs, mus, *, cmap, norm, fmt):
+def _cells(ax, values, tcs, mus, *, cmap, norm, fmt, positive_only=False):
+    """One map of ``values[t_c, μ_w]`` with each value written in its cell; ``positive_only`` (a log scale): the
+    cells ≤ 0 are grey, their value written."""
+    from matplotlib.patches import Rectangle
+
     x = np.arange(len(tcs) + 1) - 0.5
     y = np.arange(len(mus) + 1) - 0.5
-    mesh = ax.pcolormesh(x, y, values.T, cmap=cmap, norm=norm, shading="flat")
+    shown = np.ma.masked_where(~(values > 0), values) if positive_only else values
+    mesh = ax.pcolormesh(x, y, shown.T, cmap=cmap, norm=norm, shading="flat")
     for i in range(len(tcs)):
         for j in range(len(mus)):
             v = values[i, j]
-            if np.isfinite(v):
+            if np.isfinite(v) and positive_only and v <= 0:
+                ax.add_patch(Rectangle((i - 0.5, j - 0.5), 1.0, 1.0, color="0.8", lw=0))
+                ax.text(i, j, fmt(v), ha="center", va="center", fontsize=6.5, color="k")
+            elif np.isfinite(v):
                 r, g, b_, _ = mesh.cmap(norm(v))
                 dark = 0.299 * r + 0.587 * g + 0.114 * b_ < 0.5  # white text on dark cells
                 ax.text(i, j, fmt(v), ha="center", va="center", fontsize=6.5, color="w" if dark else "k")
@@ -65,7 +74,7 @@ def wall_friction_map(source, axes=None):
         a.set_title(f"J_u of the seed mean of Ĵ²{'' if var is None else ' — ' + var}", fontsize=9, loc="left")
         pos = s[np.isfinite(s) & (s > 0)]
         norm = LogNorm(max(pos.min(), 0.1), max(pos.max(), 10.0)) if pos.size else LogNorm(0.1, 10.0)
-        mesh = _cells(b, s, tcs, mus, cmap="viridis", norm=norm, fmt=lambda v: f"{v:.2g}")
+        mesh = _cells(b, s, tcs, mus, cmap="viridis", norm=norm, fmt=lambda v: f"{v:.2g}", positive_only=True)
         b.figure.colorbar(mesh, ax=b, label="σ (Eq. 10)")
-        b.set_title("detachment ratio σ (> 1: the bed detaches)", fontsize=9, loc="left")
+        b.set_title("detachment ratio σ (> 1: detached; grey, ≤ 0: compacted)", fontsize=9, loc="left")
     return axes
