@@ -45,7 +45,8 @@ RUN_FLAGS = {
     "max_steps": ("--max-steps", "refuse a run that needs more steps than this (default 1e10)"),
 }
 FLAG_OF = {field: flag for field, (flag, _) in RUN_FLAGS.items()} | {
-    "rotation": "--rotation", "clip_normal": "--limit-damping", "event_resting": "--no-resting"}
+    "rotation": "--rotation", "clip_normal": "--limit-damping", "event_resting": "--no-resting",
+    "event_preparation": "--hard-preparation"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -116,6 +117,8 @@ def _build_config(args):
         data["rotation"] = True
     if getattr(args, "no_resting", False):
         data["event_resting"] = False
+    if getattr(args, "hard_preparation", False):
+        data["event_preparation"] = "hard"
     if getattr(args, "limit_damping", False):  # the flag overrides the file, in either spelling
         data.pop("limit_damping", None)
         data["clip_normal"] = True
@@ -314,6 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--rotation", action="store_true", help="grains rotate (moment of inertia m d^2/8)")
     r.add_argument("--no-resting", action="store_true",
                    help="event engine: no resting rule, the TC model alone (event_resting = false)")
+    r.add_argument("--hard-preparation", action="store_true",
+                   help="event engine: it prepares its own bed (event_preparation = hard), in seconds where the soft "
+                        "engine takes minutes for a wide bed")
     r.add_argument("--limit-damping", action="store_true",
                    help="no attractive normal force: the dashpot cannot pull (limit_damping; off in the paper's model)")
     r.add_argument("--fields", action="store_true",

@@ -21,6 +21,7 @@ LATER_DEFAULTS = {
     "contact_law": "linear", "reference_velocity": 1.0, "friction_coefficient": None,
     "tangential_stiffness_ratio": 2.0 / 7.0, "rotation": False, "diameter_spread": 0.0,
     "engine": "soft", "event_samples_per_period": 2000, "event_cap_per_period": 10**8, "event_prepare_contact_time": 0.01,
+    "event_preparation": "soft",
     "event_core_slack": 1e-4, "event_resting": True, "wall_tangential_factor": None,
     "event_tc_time": None, "flux_blocks": 9, "field_phases": 0, "wall_friction": None, "bottom_friction": None,
 }

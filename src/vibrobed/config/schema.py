@@ -94,8 +94,11 @@ class RunConfig:
                                        lo=1, hi=10**7)
     event_cap_per_period: int = _f(10**8, "event engine: stop with an error after this many events in one period "
                                           "(event storm, inelastic collapse)", lo=1, hi=10**15)
-    event_prepare_contact_time: float = _f(0.01, "event engine: the bed is prepared by the soft engine at "
-                                                 "max(contact_time, this)", "cs", lo=0.0, lo_open=True)
+    event_prepare_contact_time: float = _f(0.01, "event engine: the bed is prepared at max(contact_time, this)", "cs",
+                                           lo=0.0, lo_open=True)
+    event_preparation: str = _f("soft", "event engine: who prepares the bed: soft (the soft engine settles and taps it) "
+                                        "or hard (the event engine itself, the TC model alone, then the resting rule)",
+                                choices=("soft", "hard"))
     event_resting: bool = _f(True, "event engine: resting contacts (a grain whose impact on the bottom or on a resting grain "
                                    "below it the TC model flags as an enduring contact, or whose rebound would return within "
                                    "t_c, rests there until the lift-off); false: the TC model alone")

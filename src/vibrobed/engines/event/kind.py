@@ -15,8 +15,8 @@ from pathlib import Path
 
 NAME = "event"
 DESCRIPTION = "hard disks, event-driven (the t_c -> 0 limit, TC model of duration contact_time)"
-SETTINGS = ("event_samples_per_period", "event_cap_per_period", "event_prepare_contact_time", "event_resting",
-            "event_tc_time", "event_core_slack")
+SETTINGS = ("event_samples_per_period", "event_cap_per_period", "event_prepare_contact_time", "event_preparation",
+            "event_resting", "event_tc_time", "event_core_slack")
 # event runs made before resting contacts existed ran the TC model alone: their keys must differ from the runs since
 ALWAYS_KEYED = ("event_resting",)
 TIME_STEPPED = False  # collisions are events; only its soft preparation steps, at its own contact time
@@ -129,18 +129,22 @@ def create(config, positions, container, dt: float):
 
 
 def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progress=None):
-    """The soft engine's settled bed at :func:`prepare_contact_time` (shared with the soft runs at that t_c),
-    made hard: its overlaps (≈ weight/K) are pushed apart and a gap of g t_c²/2 is opened under every grain
-    (:func:`~vibrobed.engines.event.preparation.hard_rest_state`); the grains start at rest."""
+    """The settled bed at :func:`prepare_contact_time`, made hard: its overlaps (≈ weight/K) are pushed apart and a
+    gap of g t_c²/2 is opened under every grain (:func:`~vibrobed.engines.event.preparation.hard_rest_state`); the
+    grains start at rest. ``event_preparation`` soft: the soft engine's bed (shared with the soft runs at that t_c);
+    hard: the event engine's own (:func:`~vibrobed.engines.event.preparation.hard_preparation`)."""
     import numpy as np
 
     from vibrobed.config.budget import steps_per_period as run_steps_per_period
     from vibrobed.engines.base import Prepared
-    from vibrobed.engines.event.preparation import hard_rest_state
+    from vibrobed.engines.event.preparation import hard_preparation, hard_rest_state
     from vibrobed.engines.soft import kind as soft
 
-    soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
-    bed = soft.prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
+    if config.event_preparation == "hard":
+        bed = hard_preparation(config, progress)
+    else:
+        soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
+        bed = soft.prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
     core = config.diameter * (1.0 - config.event_core_slack)
     pos = hard_rest_state(bed.rest_positions, core, config.box_width, 0.5 * config.gravity * config.contact_time**2)
     engine = create(config, pos, shaken, dt)
