@@ -26,6 +26,9 @@ TIME_STEPPED = False  # collisions are events; only its soft preparation steps, 
 # (N = 10⁴) over two decades of t_c: estimated as 1e-4 s × sqrt(0.001 cs / t_c)
 SECONDS_PER_PERIOD_GRAIN = 1e-4
 REFERENCE_TC = 1e-3
+# The hard preparation costs about as much as this many periods of shaking (0.47 s at N = 100, 7.1 s at N = 1000:
+# benchmarks/results/event_engine/hard_preparation*.txt)
+HARD_PREPARATION_PERIODS = 70
 
 
 def check(config) -> str | None:
@@ -101,12 +104,14 @@ def steps_per_period(config, sampling: int) -> int:
 
 
 def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
-    """The soft preparation's steps, plus the shaking at SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs/t_c)^½
-    a period (it costs events, not steps)."""
+    """The preparation (the soft one's steps, or HARD_PREPARATION_PERIODS of events), plus the shaking at
+    SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs/t_c)^½ a period (it costs events, not steps)."""
     per_period = SECONDS_PER_PERIOD_GRAIN * config.n_grains * max(1.0, REFERENCE_TC / config.contact_time) ** 0.5
     from vibrobed.config.budget import logadd
 
-    return logadd(log_prep_steps + log_step_seconds, math.log(config.transient + config.periods) + math.log(per_period))
+    prep = (math.log(HARD_PREPARATION_PERIODS * SECONDS_PER_PERIOD_GRAIN * config.n_grains)
+            if config.event_preparation == "hard" else log_prep_steps + log_step_seconds)
+    return logadd(prep, math.log(config.transient + config.periods) + math.log(per_period))
 
 
 def budget_extras(config, seconds: float) -> dict:
