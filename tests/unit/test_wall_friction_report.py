@@ -114,3 +114,15 @@ def test_the_sigma_map_greys_a_compacted_cell_and_still_writes_its_value():
     assert "-3" in texts and len(axes[1].texts) == len(TCS) * len(WALL_FRICTIONS)
     grey = [p for p in axes[1].patches if p.get_facecolor()[:3] == (0.8, 0.8, 0.8)]
     assert len(grey) == 1 and grey[0].get_xy() == (0.5, len(WALL_FRICTIONS) - 1.5)
+
+
+def test_a_control_that_changes_the_answer_says_so(tmp_path):
+    main = sweep(dies)
+    ctl = sweep(lambda v, t, mu: 1.0 + 0.3 * math.log10(0.316 / t), variants=("w = 0.05",), mus=[0.5, math.inf])
+    for name, ds in (("wall-friction", main), ("wall-friction-controls", ctl)):
+        (tmp_path / name).mkdir()
+        ds.to_netcdf(tmp_path / name / "sweep.nc")
+    text = " ".join(str(b[1]) for b in wf.wall_friction_blocks(tmp_path))
+    assert "**Answer (viscous pairs): yes.**" in text
+    assert "Control w = 0.05: no at μ_w = 0.5 (claim 3 not reproduced" in text
+    assert "where the box of the paper gives yes: the control changes the answer." in text

@@ -151,8 +151,11 @@ def wall_friction_blocks(out: Path) -> list[tuple]:
         base = judged.get(next(iter(judged), ""), None)
         for var, pair in cj.items():
             if base is not None:
-                same = "the same answer" if answer(*pair) == answer(*base) else "a different answer"
-                b.append(("p", f"Control {var}: {answer(*pair)} at μ_w = {JUDGED_MU:g}, {same} as the box of the paper."))
+                a, a0 = answer(*pair), answer(*base)
+                b.append(("p", f"Control {var}: {a} at μ_w = {JUDGED_MU:g}, the same answer as the box of the paper."
+                          if a == a0 else
+                          f"Control {var}: {a} at μ_w = {JUDGED_MU:g} (claim 3 {pair[0]}, claim 5 {pair[1]}), where "
+                          f"the box of the paper gives {a0}: the control changes the answer."))
     b += event_blocks(out, ds)
     if (out / "wall-friction" / "wall_friction.png").exists():
         b.append(("img", "wall-friction/wall_friction.png", "J_u (the seed mean of Ĵ², signed square root) and σ "
