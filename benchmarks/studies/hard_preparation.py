@@ -24,7 +24,8 @@ from vibrobed.analysis.stats import stat_of
 from vibrobed.config import RunConfig
 from vibrobed.container import Container
 from vibrobed.engines.event import kind as event
-from vibrobed.engines.event.preparation import hard_preparation, hard_rest_state
+from vibrobed.engines.event.kind import hard_preparation
+from vibrobed.engines.event.preparation import hard_rest_state
 from vibrobed.runner.fields import hexatic
 
 

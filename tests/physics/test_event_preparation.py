@@ -15,7 +15,7 @@ import pytest
 from vibrobed.config import RunConfig
 from vibrobed.container import Container
 from vibrobed.engines.event import kind as event
-from vibrobed.engines.event.preparation import hard_preparation
+from vibrobed.engines.event.kind import hard_preparation
 from vibrobed.runner.protocol import run
 
 CRYSTAL_H = 1.0 + math.sqrt(3.0) * 348 / 100  # rows 13, 12, ... of d0 = 2 mm: mean row index 3.48

@@ -137,12 +137,12 @@ def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progres
     """The settled bed at :func:`prepare_contact_time`, made hard: its overlaps (≈ weight/K) are pushed apart and a
     gap of g t_c²/2 is opened under every grain (:func:`~vibrobed.engines.event.preparation.hard_rest_state`); the
     grains start at rest. ``event_preparation`` soft: the soft engine's bed (shared with the soft runs at that t_c);
-    hard: the event engine's own (:func:`~vibrobed.engines.event.preparation.hard_preparation`)."""
+    hard: the event engine's own (:func:`hard_preparation`)."""
     import numpy as np
 
     from vibrobed.config.budget import steps_per_period as run_steps_per_period
     from vibrobed.engines.base import Prepared
-    from vibrobed.engines.event.preparation import hard_preparation, hard_rest_state
+    from vibrobed.engines.event.preparation import hard_rest_state
     from vibrobed.engines.soft import kind as soft
 
     if config.event_preparation == "hard":
@@ -155,3 +155,41 @@ def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progres
     engine = create(config, pos, shaken, dt)
     engine.reset_averages()
     return Prepared(engine, float(np.mean(pos[:, 1])), pos, bed.settled, bed.settle_time, bed.settle_seconds)
+
+
+def hard_preparation(config, progress=None, tc_alone: bool = True):
+    """The bed of ``config`` prepared by the event engine itself, as the soft engine prepares it (docs/model.md,
+    "The protocol of a run"): the same seeded placement falls in the still box, is tapped ``compaction_taps``
+    periods at ``compaction_alpha`` and falls still again, all with the TC model alone at the preparation's
+    contact time (:func:`prepare_contact_time`), so that grains slide and roll into
+    place as soft ones do; then the resting rule brings the calm bed to rest (a kinetic energy below
+    ``settle_tolerance`` · m0 g d0 N twice, 1 cs apart). The resting rule alone from the pour freezes grains where
+    they land: a bed 0.7 mm higher and less ordered than the soft one (docs/event-engine.md, "Preparation").
+    ``tc_alone`` False keeps the resting rule on from the pour (for that comparison). Returns a
+    :class:`~vibrobed.engines.base.Prepared` whose engine is the resting bed in the still box."""
+    import time
+
+    from vibrobed.container import Container
+    from vibrobed.engines.base import Prepared
+    from vibrobed.engines.event.preparation import calm_down
+    from vibrobed.engines.soft.preparation import come_to_rest, compact, place_grains
+
+    c = config
+    t0 = time.perf_counter()
+    width = c.box_width
+    tc = prepare_contact_time(c)
+    still = Container(width)
+    pos = place_grains(c.n_grains, width, c.diameter * (1.0 + c.diameter_spread), c.seed)
+    sim = create(c.replace(contact_time=tc, event_tc_time=None, event_resting=not tc_alone), pos, still, 1.0)
+    t_sim = calm_down(sim, c.settle_time, progress)
+    if c.compaction_taps:
+        tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity)
+        sim.set_dt(tap.period / 50.0)
+        t_sim += compact(sim, tap, c.compaction_taps)
+        sim.set_container(still, step=0)
+        sim.set_dt(1.0)
+        t_sim += calm_down(sim, c.settle_time, progress)
+    rest = create(c.replace(contact_time=tc, event_tc_time=None, event_resting=True), sim.positions, still, 1.0)
+    cb = None if progress is None else (lambda t, tmax: progress("settle", t, tmax))
+    settled, t_rest = come_to_rest(rest, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
+    return Prepared(rest, rest.mean_height(), rest.positions, settled, t_sim + t_rest, time.perf_counter() - t0)

@@ -2,7 +2,8 @@
 
 The rest state of hard disks is the t_c → 0 limit of the soft one, so by default the event run starts from the
 soft engine's settled bed; with ``event_preparation = "hard"`` the event engine makes it itself
-(:func:`hard_preparation`), in seconds where the soft engine takes minutes for a wide bed. Either bed's overlaps
+(:func:`~vibrobed.engines.event.kind.hard_preparation`, with :func:`calm_down`), in seconds where the soft engine
+takes minutes for a wide bed. Either bed's overlaps
 (≈ weight/K for the soft one, none for the hard one) are pushed apart (:func:`separate`) and a vertical gap of
 about the fall in one t_c is opened under every grain (:func:`hard_rest_state`).
 """
@@ -51,7 +52,7 @@ def hard_rest_state(positions, diameter: float, width: float, gap: float) -> np.
 CALM = 1e-3  # the loose stages end when the kinetic energy per grain is below CALM · m0 g d0 (rms speed ≈ 0.045 √(g d0))
 
 
-def _calm_down(sim, max_time: float, progress=None) -> float:
+def calm_down(sim, max_time: float, progress=None) -> float:
     """Advance ``sim`` in steps of 1 cs until its kinetic energy per grain is below CALM · m0 g d0, at most
     ``max_time`` [cs]; returns the time taken."""
     scale = CALM * sim.gravity * sim.diameter * sim.n
@@ -63,41 +64,3 @@ def _calm_down(sim, max_time: float, progress=None) -> float:
         if sim.kinetic_energy() < scale:
             break
     return sim.time - t0
-
-
-def hard_preparation(config, progress=None, tc_alone: bool = True):
-    """The bed of ``config`` prepared by the event engine itself, as the soft engine prepares it (docs/model.md,
-    "The protocol of a run"): the same seeded placement falls in the still box, is tapped ``compaction_taps``
-    periods at ``compaction_alpha`` and falls still again, all with the TC model alone at the preparation's
-    contact time (:func:`~vibrobed.engines.event.kind.prepare_contact_time`), so that grains slide and roll into
-    place as soft ones do; then the resting rule brings the calm bed to rest (a kinetic energy below
-    ``settle_tolerance`` · m0 g d0 N twice, 1 cs apart). The resting rule alone from the pour freezes grains where
-    they land: a bed 0.7 mm higher and less ordered than the soft one (docs/event-engine.md, "Preparation").
-    ``tc_alone`` False keeps the resting rule on from the pour (for that comparison). Returns a
-    :class:`~vibrobed.engines.base.Prepared` whose engine is the resting bed in the still box."""
-    import time
-
-    from vibrobed.container import Container
-    from vibrobed.engines.base import Prepared
-    from vibrobed.engines.event.kind import create, prepare_contact_time
-    from vibrobed.engines.soft.preparation import come_to_rest, compact, place_grains
-
-    c = config
-    t0 = time.perf_counter()
-    width = c.box_width
-    tc = prepare_contact_time(c)
-    still = Container(width)
-    pos = place_grains(c.n_grains, width, c.diameter * (1.0 + c.diameter_spread), c.seed)
-    sim = create(c.replace(contact_time=tc, event_tc_time=None, event_resting=not tc_alone), pos, still, 1.0)
-    t_sim = _calm_down(sim, c.settle_time, progress)
-    if c.compaction_taps:
-        tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity)
-        sim.set_dt(tap.period / 50.0)
-        t_sim += compact(sim, tap, c.compaction_taps)
-        sim.set_container(still, step=0)
-        sim.set_dt(1.0)
-        t_sim += _calm_down(sim, c.settle_time, progress)
-    rest = create(c.replace(contact_time=tc, event_tc_time=None, event_resting=True), sim.positions, still, 1.0)
-    cb = None if progress is None else (lambda t, tmax: progress("settle", t, tmax))
-    settled, t_rest = come_to_rest(rest, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
-    return Prepared(rest, rest.mean_height(), rest.positions, settled, t_sim + t_rest, time.perf_counter() - t0)
