@@ -17,8 +17,8 @@ z = (event − soft)/sqrt(se_e² + se_s²). The soft engine prepares its bed at 
 bed at max(t_c, 0.01 cs) (``event_prepare_contact_time``). Shorter than the paper's 180 periods.
 
 ``long``: whole runs of the paper's length (20 + 180 periods, N = 100) on a grid of α, t_c and seeds, each
-reported as finished (its wall time, J, v0) or stopped (the error): late in a run the clock's round-off is
-largest.
+reported as finished (its wall time, J, v0, collisions) or stopped (the error), with its deepest overlap between
+two grains: what drifts over many periods shows there (the tolerance is 1e-9 d0).
 
 ``phase``: where in the period the two engines' beds part. Soft and event runs, with the side walls' tangential
 dashpot as in the paper (D̃_t = wall_factor·D_t) and without it (``wall_tangential_factor = 0``), store 40 frames
@@ -40,12 +40,13 @@ import argparse
 import math
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
 from benchmarks.protocol_runs import OBS, prepared_dir, run_mode, run_summary
 from vibrobed.config import RunConfig
-from vibrobed.runner.protocol import run
+from vibrobed.runner.protocol import Runner, run
 
 
 def agree(a) -> None:
@@ -218,15 +219,27 @@ def _phase_figure(path, curves, tc, alpha) -> None:
 
 
 def _long_one(args):
+    """One whole event run, period by period: finished (wall time, J, v0, collisions) or stopped (the error), and
+    its deepest overlap d − |r_i − r_j| [mm] over all pairs, looked at every 50 periods and at the end."""
+    from scipy.spatial.distance import pdist
+
     al, tc, sd, periods, transient, prep = args
     t0 = time.perf_counter()
+    runner = Runner(RunConfig(engine="event", contact_time=tc, alpha=al, seed=sd, periods=periods, transient=transient))
+    runner.prepare(None if prep is None else Path(prep))
+    sim = runner.sim
+    worst = 0.0
+    head = f"{al:>5g} {tc:>7g} {sd:>4d} {periods:>7d}  "
     try:
-        s = run(RunConfig(engine="event", contact_time=tc, alpha=al, seed=sd, periods=periods, transient=transient),
-                prepared_dir=prep).summary
-        return (f"{al:>5g} {tc:>7g} {sd:>4d} {periods:>7d}  finished {time.perf_counter() - t0:>6.1f} s  "
-                f"J {s['J']:.3f}  v0 {s['v0']:.3f}  collisions {s['events']}")
+        while not runner.done():
+            runner.advance_period()
+            if runner.period % 50 == 0 or runner.done():
+                worst = min(worst, float((pdist(sim.positions) - sim.diameter).min()))
+        s = runner.result().summary
+        return (f"{head}finished {time.perf_counter() - t0:>6.1f} s  J {s['J']:.3f}  v0 {s['v0']:.3f}  "
+                f"collisions {s['events']}  deepest overlap {abs(min(worst, 0.0)):.1e} mm")
     except Exception as e:  # noqa: BLE001 -- reported, the grid goes on
-        return f"{al:>5g} {tc:>7g} {sd:>4d} {periods:>7d}  STOPPED: {e}"
+        return f"{head}STOPPED: {e}  (deepest overlap before: {abs(min(worst, 0.0)):.1e} mm)"
 
 
 def long(a) -> None:

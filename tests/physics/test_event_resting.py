@@ -206,28 +206,52 @@ def test_root_tolerance_covers_the_round_off_of_large_coordinates():
     assert ev.pair_root(st, 0, st[1, 0], st[1, 1], te, te + 1.0, old)[0] == te  # the storm's cause
 
 
-def test_root_tolerance_covers_the_round_off_of_a_late_clock():
-    """At t = 834.48 cs (period 179 of the README's `vibrobed run --engine event --tc 0.001`), a grain left on the
-    bottom at the lift-off (z − d/2 = 4e-15 mm, vz = 1.4e-14 mm/cs, a = +2e-8) reads, 5e-8 cs later, 1.3e-13 mm
-    below the bottom: the flight's A0 sin(ω t) term carries round-off of ε ω t (ω t ≈ 1125 rad). With the fixed
-    1e-13 mm tolerance that dip was a sign change, bisected back to the start: 10⁸ bottom collisions at one
-    instant. The tolerance now grows as 2 ε A0 ω t, and the grain leaves the bottom."""
+def test_the_reduced_clock_removes_the_round_off_of_a_late_clock():
+    """At t = 834.48 cs (period 179 of the README's `vibrobed run --engine event --tc 0.001`), a grain is left on
+    the bottom at the lift-off (z − d/2 = 4e-15 mm, vz = 1.4e-14 mm/cs, a = +2e-8). With the phase taken as ω t,
+    the flight's A0 sin(ω t) term carries round-off of ε ω t (ω t ≈ 1125 rad): 5e-8 cs later the grain reads
+    1.3e-13 mm below the bottom, and with the fixed 1e-13 mm tolerance that dip was a sign change, bisected back
+    to the start: 10⁸ bottom collisions at one instant. The clock now reduces the phase exactly (t_ref and
+    φ_ref = ω t_ref mod 2π): the same flight reads within 1e-14 mm of its Taylor series (exact to 1e-28 mm over
+    5e-8 cs), and the grain leaves the bottom with the fixed tolerance."""
     from vibrobed.contact.params import ContactParameters
     from vibrobed.container import Container
+    from vibrobed.engines.event.clock import reduced_phase
     from vibrobed.engines.event.simulation import EventSimulation, collision_rules
 
     sim = EventSimulation([[5.0, 5.0], [9.0, 5.0]], rules=collision_rules(ContactParameters.from_restitution(0.9, 0.001)),
                           container=Container.from_alpha(26.0, 1.1, 2.0, 1.0), dt=1e-3, gravity=1.0,
                           diameter=2.0 * (1 - 1e-4))
-    P = sim.P
+    P = np.empty(1, PARAMS)
+    P[0] = sim.P
+    P = P[0]
+    assert P["root_tol"] == 1e-13
     te = 834.4808649637641
-    w = P["omega"]
-    st = np.zeros((1, N_ST))
-    st[0, :7] = [16.079177333602548, 0.9999000000000038, -2.2797170664688818e-14, 1.4211325591137162e-14, te,
-                 math.sin(w * te), math.cos(w * te)]
-    assert -1.0 + 1.1 * w * w * math.sin(w * te) > 0.0  # just past the lift-off (a = −g + A0 ω² sin ω t)
     tb = te + 5.0164788425306676e-08
-    z, _ = ev.flight_z(st, 0, tb, math.sin(w * tb), math.cos(w * tb), P)
-    assert z - P["radius"] < -1e-13  # the round-off dip, deeper than the fixed tolerance
+    w, amp = P["omega"], P["amp"]
+    z0, vz0 = 0.9999000000000038, 1.4211325591137162e-14
+    st = np.zeros((1, N_ST))
+    st[0, :5] = [16.079177333602548, z0, -2.2797170664688818e-14, vz0, te]
+    # the phase as ω t (t_ref = 0): the round-off dip
+    P["t_ref"], P["phase_ref"] = 0.0, 0.0
+    st[0, 5:7] = math.sin(w * te), math.cos(w * te)
+    z_late, _ = ev.flight_z(st, 0, tb, math.sin(w * tb), math.cos(w * tb), P)
+    assert z_late - P["radius"] < -1e-13
+    # the reduced clock, referenced at te as the chunk that holds it would be
+    ph = reduced_phase(w, te)
+    assert 0.0 <= ph < 2 * math.pi and abs(math.sin(ph) - math.sin(w * te)) < 1e-12  # the same phase, mod 2π
+    P["t_ref"], P["phase_ref"] = te, ph
+    st[0, 5:7] = math.sin(ph), math.cos(ph)
+    assert -1.0 + amp * w * w * math.sin(ph) > 0.0  # just past the lift-off (a = −g + A0 ω² sin ω t)
+    tau = tb - te
+    s0, c0 = math.sin(ph), math.cos(ph)
+    # z(t0 + τ) − z0 = vz τ − g τ²/2 − A0 [sin(φ + ωτ) − sin φ − ωτ cos φ], the bracket's series to (ωτ)⁴
+    x = w * tau
+    bracket = -s0 * x * x / 2 - c0 * x**3 / 6 + s0 * x**4 / 24
+    z_ref = z0 + vz0 * tau - 0.5 * tau * tau - amp * bracket
+    pb = w * (tb - te) + ph
+    z_new, _ = ev.flight_z(st, 0, tb, math.sin(pb), math.cos(pb), P)
+    assert abs(z_new - z_ref) < 1e-14
+    assert z_new - P["radius"] > -1e-14
     t, status = ev.first_root(st, 0, te, P["radius"], 1.0, te + 1.0, P)
     assert status == 0 and t > te + 1e-3  # no collision at the start

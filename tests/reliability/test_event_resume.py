@@ -113,8 +113,10 @@ def test_tc_duration_setting():
 
 def test_the_readme_event_run_finishes():
     """The README's `vibrobed run --engine event --tc 0.001` (the paper's bed, 20 + 180 periods, seed 0): it ran
-    into a storm of 10⁸ bottom collisions at one instant in period 179, where the clock's round-off outgrew the
-    root tolerance (test_event_resting.py has the grain itself). The whole run must finish."""
+    into a storm of 10⁸ bottom collisions at one instant in period 179, where the round-off of ω t outgrew the
+    root tolerance (test_event_resting.py has the grain itself; the clock now reduces the phase exactly,
+    test_event_clock.py). The whole run must finish, and collide: every grain lands at least once a period, so
+    at least 100 × 200 collisions (seeds 0–9 have 3.5e4–2.8e5)."""
     s = run(RunConfig(engine="event", contact_time=0.001)).summary
-    assert s["periods"] == 180 and s["engine"] == "event" and s["events"] > 10**5
+    assert s["periods"] == 180 and s["engine"] == "event" and s["events"] > 100 * 200
     assert np.isfinite(s["J"]) and 0.5 < s["v0"] < 1.5 and s["h_cm"] > 7.0

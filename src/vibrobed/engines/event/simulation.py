@@ -31,6 +31,7 @@ from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
 from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
 from vibrobed.engines.event import kernels as ev
+from vibrobed.engines.event.clock import reduced_phase
 from vibrobed.engines.event.kernels.layout import (
     CELL_MARGIN,
     OVERLAP_TOLERANCE,
@@ -278,10 +279,17 @@ class EventSimulation(TimeAverages):
         ev.place_in_cells(self.st, self.cx, self.cz, head, nxt, prv, cell, self.P)
 
     def _set_clock(self, t: float) -> None:
-        w = self.P["omega"]
+        self._set_reference(t)
+        ph = float(self.P["phase_ref"])
         self.st[:, ST_T0] = t
-        self.st[:, ST_SIN] = math.sin(w * t)
-        self.st[:, ST_COS] = math.cos(w * t)
+        self.st[:, ST_SIN] = math.sin(ph)
+        self.st[:, ST_COS] = math.cos(ph)
+
+    def _set_reference(self, t: float) -> None:
+        """The kernels' clock reference: t_ref = t and its phase ω t mod 2π, reduced exactly (see
+        :mod:`vibrobed.engines.event.clock`)."""
+        self.P["t_ref"] = t
+        self.P["phase_ref"] = reduced_phase(float(self.P["omega"]), t)
 
     def set_container(self, container: Container, step: int = 0) -> None:
         """Change the vibration (same width) and restart the clock at ``step``."""
@@ -306,6 +314,7 @@ class EventSimulation(TimeAverages):
             return self.last
         t0, t1 = self.time, (self.step + int(n_steps)) * self.dt
         cap = int(min(self.max_events_per_period * max((t1 - t0) / self._events_unit, 1.0), 2**62))
+        self._set_reference(t0)  # a function of the chunk's start alone: a resumed run repeats it
         ev.run_events(self.st, self.tlast, self.count, self.cx, self.cz, t0, t1, cap, self.sample_k,
                       self._params_array, self.obs, self._report)
         rep = ev.read_report(self._report)

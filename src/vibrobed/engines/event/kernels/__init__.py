@@ -20,7 +20,7 @@ and, as the field names of the records, its old slot names (``P_TC``, ``R_PAIR``
 
 from vibrobed import _jit  # noqa: F401  (sets the kernel cache before any kernel is defined)
 from vibrobed.engines.event.kernels.cells import cell_insert, cell_remove, place_in_cells
-from vibrobed.engines.event.kernels.flight import accel, first_lift_off, flight, flight_z, lift_off, move_to, sample
+from vibrobed.engines.event.kernels.flight import accel, first_lift_off, flight, flight_z, lift_off, move_to, phase, pressed_from, sample
 from vibrobed.engines.event.kernels.layout import *  # noqa: F403  (the records, codes, columns and 0.2 names)
 from vibrobed.engines.event.kernels.layout import ERROR_TEXT, N_ST, PARAMS, REPORT, Error, Report, new_params, new_report, read_report
 from vibrobed.engines.event.kernels.loop import run_events
@@ -31,5 +31,5 @@ from vibrobed.engines.event.kernels.roots import first_root, pair_root, resting_
 
 __all__ = ["ERROR_TEXT", "N_ST", "PARAMS", "REPORT", "Error", "Report", "accel", "build_queue", "cell_insert", "cell_remove",
            "first_lift_off", "first_root", "flight", "flight_z", "heap_fix", "lift_off", "move_to", "new_params",
-           "new_report", "pair_root", "read_report", "pair_time", "place_in_cells", "predict", "predict_rest", "resting_gap",
+           "new_report", "pair_root", "phase", "pressed_from", "read_report", "pair_time", "place_in_cells", "predict", "predict_rest", "resting_gap",
            "run_events", "sample", "set_rest", "supported", "wake_from"]

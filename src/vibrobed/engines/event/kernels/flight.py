@@ -9,7 +9,8 @@ and none horizontally, so between events grain i flies exactly from its referenc
     vz(t) = vz0 − g τ − A0 ω [cos ω t − cos ω t0]
 
 (docs/event-engine.md, "Free flight and collision times"). A resting grain (``st[i, ST_REST] ≠ 0``) stays
-where it is. ``p`` is a ``PARAMS`` record.
+where it is. ``p`` is a ``PARAMS`` record. Every sin ω t and cos ω t takes the reduced phase of :func:`phase`
+(the clock: :mod:`vibrobed.engines.event.clock`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,14 @@ import math
 
 from vibrobed._jit import njit
 from vibrobed.engines.event.kernels.layout import ST_COS, ST_REST, ST_SIN, ST_T0, ST_VX, ST_VZ, ST_X, ST_Z
+
+
+@njit(cache=True, inline="always")
+def phase(t, p):
+    """The vibration's phase at t, ω t up to a multiple of 2π: ω (t − t_ref) + φ_ref, with φ_ref = ω t_ref mod 2π
+    reduced exactly (:mod:`vibrobed.engines.event.clock`). Its round-off is a few ε · 2π at any t, where that of
+    ω t grows with t."""
+    return p.omega * (t - p.t_ref) + p.phase_ref
 
 
 @njit(cache=True, inline="always")
@@ -36,9 +45,9 @@ def flight_z(st, i, t, s, c, p):
 @njit(cache=True)
 def flight(st, i, t, p):
     """(x, z, vx, vz) of grain i at time t [mm, mm/cs]."""
-    w = p.omega
-    s = math.sin(w * t)
-    c = math.cos(w * t)
+    ph = phase(t, p)
+    s = math.sin(ph)
+    c = math.cos(ph)
     z, vz = flight_z(st, i, t, s, c, p)
     return st[i, ST_X] + st[i, ST_VX] * (t - st[i, ST_T0]), z, st[i, ST_VX], vz
 
@@ -46,9 +55,9 @@ def flight(st, i, t, p):
 @njit(cache=True)
 def move_to(st, i, t, p):
     """Rewrite grain i's reference record at time t (same trajectory)."""
-    w = p.omega
-    s = math.sin(w * t)
-    c = math.cos(w * t)
+    ph = phase(t, p)
+    s = math.sin(ph)
+    c = math.cos(ph)
     z, vz = flight_z(st, i, t, s, c, p)
     st[i, ST_X] = st[i, ST_X] + st[i, ST_VX] * (t - st[i, ST_T0])
     st[i, ST_Z] = z
@@ -62,18 +71,18 @@ def move_to(st, i, t, p):
 def accel(t, p):
     """The common acceleration of flying grains in the container frame, a(t) = −g + A0 ω² sin ω t [mm/cs²]."""
     w = p.omega
-    return -p.grav + p.amp * w * w * math.sin(w * t)
+    return -p.grav + p.amp * w * w * math.sin(phase(t, p))
 
 
 @njit(cache=True)
 def lift_off(k, p):
-    """The k-th time [cs] at which a(t) turns positive, (asin(g/(A0 ω²)) + 2π k)/ω (a resting bed leaves the
-    bottom); inf when A0 ω² ≤ g."""
+    """The k-th time [cs] after the clock's reference time at which a(t) turns positive (a resting bed leaves the
+    bottom), t_ref + (asin(g/(A0 ω²)) − φ_ref + 2π k)/ω; inf when A0 ω² ≤ g."""
     w = p.omega
     aw = p.amp * w * w
     if not aw > p.grav:
         return math.inf
-    return (math.asin(p.grav / aw) + 2.0 * math.pi * k) / w
+    return p.t_ref + (math.asin(p.grav / aw) - p.phase_ref + 2.0 * math.pi * k) / w
 
 
 @njit(cache=True)
@@ -83,10 +92,23 @@ def first_lift_off(t, p):
     aw = p.amp * w * w
     if not aw > p.grav:
         return 0, math.inf
-    k = int(math.floor((w * t - math.asin(p.grav / aw)) / (2.0 * math.pi)))
+    k = int(math.floor((phase(t, p) - math.asin(p.grav / aw)) / (2.0 * math.pi)))
     while lift_off(k, p) <= t:
         k += 1
     return k, lift_off(k, p)
+
+
+@njit(cache=True)
+def pressed_from(t_wake, p):
+    """When a(t) turned negative before the lift-off at t_wake: t_wake − (π + 2 asin(g/(A0 ω²)))/ω (a(t) < 0 on
+    that interval); −inf when A0 ω² ≤ g (a(t) ≤ −(g − A0 ω²) always). The resting rule holds a grain that lands
+    at t only on [pressed_from, t_wake): by the lift-off schedule, not by the sign of a(t) evaluated near its
+    zero, whose round-off the lift-off time does not share."""
+    w = p.omega
+    aw = p.amp * w * w
+    if not aw > p.grav:
+        return -math.inf
+    return t_wake - (math.pi + 2.0 * math.asin(p.grav / aw)) / w
 
 
 @njit(cache=True)
@@ -94,9 +116,9 @@ def sample(st, t, p, obs):
     """Add the grains' mean z [mm], mean v² [mm²/cs²] and |v_cm|² at time t to obs[1:4], and 1 to obs[0]
     (every grain flies up to t)."""
     n = st.shape[0]
-    w = p.omega
-    s = math.sin(w * t)
-    c = math.cos(w * t)
+    ph = phase(t, p)
+    s = math.sin(ph)
+    c = math.cos(ph)
     sz = 0.0
     sv2 = 0.0
     svx = 0.0

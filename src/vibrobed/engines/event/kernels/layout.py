@@ -30,7 +30,7 @@ import numpy as np
 __all__ = [
     "CELL_MARGIN", "EPS", "ERROR_TEXT", "ERR_BELOW", "ERR_NONE", "ERR_OVERLAP", "ERR_ROOT", "ERR_STORM", "ERR_TIME",
     "EV_BOTTOM", "EV_CELL_X", "EV_CELL_Z", "EV_LEFT", "EV_NONE", "EV_PAIR", "EV_RECHECK", "EV_RIGHT", "Error",
-    "MAX_ROOT_ITER", "N_ST", "OVERLAP_TOLERANCE", "PARAMS", "REPORT", "ROOT_MIN_STEP", "ROOT_TOLERANCE", "ROUNDOFF",
+    "MAX_ROOT_ITER", "N_ST", "OVERLAP_TOLERANCE", "PARAMS", "REPORT", "ROOT_DIP", "ROOT_MIN_STEP", "ROOT_TOLERANCE", "ROUNDOFF",
     "ROUNDOFF_ULPS", "SEPARATE", "ST_COS", "ST_REST", "ST_SIN", "ST_T0", "ST_VX", "ST_VZ", "ST_W", "ST_X", "ST_Z", "TOUCH",
     "Report", "new_params", "new_report", "read_report",
     # the names of vibrobed 0.2
@@ -70,7 +70,7 @@ ST_Z = 1  # z0 [mm]
 ST_VX = 2  # vx [mm/cs] (constant in flight)
 ST_VZ = 3  # vz0 [mm/cs] at the reference time
 ST_T0 = 4  # the reference time t0 [cs]
-ST_SIN = 5  # sin ω t0
+ST_SIN = 5  # sin ω t0 (the reduced phase of the clock)
 ST_COS = 6  # cos ω t0
 ST_REST = 7  # 1.0: at rest on its support, fixed in the container frame; 0.0: flying
 ST_W = 8  # angular velocity ω [1/cs] (rough disks; constant in flight, 0 at rest)
@@ -87,6 +87,8 @@ PARAMS = np.dtype([
     ("grav", np.float64),  # g [mm/cs²]
     ("amp", np.float64),  # A0 [mm] (0: a still box)
     ("omega", np.float64),  # ω [cs⁻¹]
+    ("t_ref", np.float64),  # the clock's reference time [cs]: the start of the chunk (vibrobed.engines.event.clock)
+    ("phase_ref", np.float64),  # ω t_ref mod 2π, reduced exactly; the phase at t is ω (t − t_ref) + phase_ref
     ("tc", np.float64),  # the TC model's duration t_c [cs] (also the resting rule's)
     ("eps_pair", np.float64),  # normal restitution of a pair
     ("tan_pair", np.float64),  # tangential factor of a pair
@@ -161,6 +163,9 @@ EPS = 2.220446049250313e-16  # float64 machine epsilon
 # a flying grain found touching a resting one without approaching it leaves at this × |a| t_c (round-off guard)
 SEPARATE = 1e-9
 MAX_ROOT_ITER = 100_000
+# a root search in contact within root_tol but not approaching lets the gap fall at most this × root_tol below
+# min(gap, 0) in a step (the deepest overlap it can add; docs/event-engine.md, "Free flight and collision times")
+ROOT_DIP = 1e-3
 
 # -- the Python side's tolerances (they set PARAMS fields) -------------------------------------
 OVERLAP_TOLERANCE = 1e-9  # [d0]: an approaching pair closer than d0 (1 − this) is an error

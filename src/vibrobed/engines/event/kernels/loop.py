@@ -21,7 +21,7 @@ import numpy as np
 
 from vibrobed._jit import njit
 from vibrobed.engines.event.kernels.cells import cell_insert, cell_remove
-from vibrobed.engines.event.kernels.flight import accel, first_lift_off, lift_off, move_to, sample
+from vibrobed.engines.event.kernels.flight import accel, first_lift_off, lift_off, move_to, pressed_from, sample
 from vibrobed.engines.event.kernels.layout import (
     ERR_BELOW,
     ERR_STORM,
@@ -33,7 +33,6 @@ from vibrobed.engines.event.kernels.layout import (
     EV_NONE,
     EV_PAIR,
     EV_RIGHT,
-    ROUNDOFF,
     SEPARATE,
     ST_REST,
     ST_VX,
@@ -197,7 +196,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                 up = nzv if s_ == i else -nzv  # vertical component of the normal from s to f
                 u_reb = eps * (-vn if vn < 0.0 else 0.0)
                 acc = accel(te, p)
-                pressed = acc < -ROUNDOFF * p.acc_bound  # a(t) < 0 beyond round-off (not at the lift-off itself)
+                pressed = te >= pressed_from(t_wake, p)  # a(t) < 0 by the lift-off schedule (t_wake > te here)
                 slow = pressed and 2.0 * u_reb < -acc * tc
                 # held: from below, or within |a| t_c² of the bottom or a resting grain below, or wedged (a second
                 # collision at this same instant: a grain squeezed between resting ones, a zero-time cascade)
@@ -306,7 +305,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                         st[i, ST_VX] *= p.tan_bottom
                 if rest_on:
                     acc = accel(te, p)
-                    if acc < -ROUNDOFF * p.acc_bound and (elastic or 2.0 * st[i, ST_VZ] < -acc * tc):
+                    if te >= pressed_from(t_wake, p) and (elastic or 2.0 * st[i, ST_VZ] < -acc * tc):
                         set_rest(st, i)
                         n_rest += 1
                         rep.rest += 1

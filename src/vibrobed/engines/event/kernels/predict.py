@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from vibrobed._jit import njit
-from vibrobed.engines.event.kernels.flight import flight, flight_z
+from vibrobed.engines.event.kernels.flight import flight, flight_z, phase
 from vibrobed.engines.event.kernels.layout import (
     ERR_NONE,
     ERR_OVERLAP,
@@ -154,9 +154,9 @@ def predict(i, t, st, cx, cz, head, nxt, evt, ekind, epart, ecount, count, rbuf,
     # pairs in the 3 × 3 neighbouring cells
     d2 = p.diam * p.diam
     tol2 = 2.0 * p.diam * p.overlap_tol
-    w = p.omega
-    s = math.sin(w * t)
-    c = math.cos(w * t)
+    ph = phase(t, p)
+    s = math.sin(ph)
+    c = math.cos(ph)
     n_rest = 0
     for ddz in range(-1, 2):
         jz = iz + ddz

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 
 from vibrobed._jit import njit
-from vibrobed.engines.event.kernels.flight import flight_z
-from vibrobed.engines.event.kernels.layout import EPS, MAX_ROOT_ITER, ROUNDOFF, ST_T0, ST_VX, ST_VZ, ST_X
+from vibrobed.engines.event.kernels.flight import flight_z, phase
+from vibrobed.engines.event.kernels.layout import MAX_ROOT_ITER, ROOT_DIP, ROUNDOFF, ST_T0, ST_VX, ST_VZ, ST_X
 
 
 @njit(cache=True, inline="always")
@@ -22,22 +22,6 @@ def _safe_step(f, fp, m):
     if fp >= 0.0:
         return (fp + math.sqrt(fp * fp + 2.0 * m * fpos)) / m if m > 0.0 else math.inf
     return 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
-
-
-@njit(cache=True, inline="always")
-def _late_tolerance(ftol, hmin, t, p):
-    """The root finders' height tolerance, widened where the clock is late: a flight's A0 sin(ω t) term, taken
-    between two times near t, carries round-off up to 2 ε A0 ω t (each argument ω t is rounded by up to ε ω t):
-    5.5e-13 mm at t = 834 cs in the paper's box, more than the fixed 1e-13 mm. A grain left on the bottom at the
-    lift-off then read as dipping below it and was found there again at the same instant, 10⁸ times. The bound
-    is taken at the end of the search's horizon; a function of t alone (a resumed run repeats it), and below
-    1e-13 mm before t ≈ 147 cs in the paper's box at α = 2. Where it is the larger, the floor of the step is the
-    time in which a graze dips that deep, sqrt(8 tol/M): a grain at rest on the level within that round-off
-    (f, f' both noise) otherwise crawled at 1e-10 cs a step past the iteration cap."""
-    late = 2.0 * EPS * p.amp * p.omega * (abs(t) + p.horizon)
-    if late > ftol:
-        return late, max(hmin, math.sqrt(8.0 * late / p.acc_bound))
-    return ftol, hmin
 
 
 @njit(cache=True)
@@ -62,26 +46,30 @@ def first_root(st, i, t_start, level, sgn, t_max, p):
     jerk = p.amp * w * w * w  # |a'(t)| ≤ A0 ω³
     ftol = p.root_tol
     hmin = p.root_min_step
+    dip = ROOT_DIP * ftol
     a = t_start
-    s = math.sin(w * a)
-    c = math.cos(w * a)
+    ph = phase(a, p)
+    s = math.sin(ph)
+    c = math.cos(ph)
     z, vz = flight_z(st, i, a, s, c, p)
     f = sgn * (z - level)
     fp = sgn * vz
     # an approach slower than the round-off of vz is none (a grain left at rest on the level as the bed lifts off)
     vtol = ROUNDOFF * (abs(st[i, ST_VZ]) + p.grav + p.amp * w)
-    ftol, hmin = _late_tolerance(ftol, hmin, t_start, p)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
             return a, 0
-        h = _safe_step(f, fp, mm)
+        # in contact within the tolerance but not approaching (a grain left on the level at the lift-off, or
+        # sliding along a resting one): the step keeps f above min(f, 0) − dip, and grows geometrically
+        fs = f if f > ftol else max(f, 0.0) + dip
+        h = _safe_step(fs, fp, mm)
         # f'' = sgn a(t) ≥ sgn a(a) − A0 ω³ h over a trial step h (4× the last), and ≥ −M always
         h_try = 4.0 * h_last
         if h_try > h:
             m = max(jerk * h_try - sgn * (-p.grav + p.amp * w * w * s), 0.0)
             if m < mm:
-                h = max(h, min(_safe_step(f, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
+                h = max(h, min(_safe_step(fs, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
         if h < hmin:
             h = hmin
         h_last = h
@@ -91,8 +79,9 @@ def first_root(st, i, t_start, level, sgn, t_max, p):
             if h > hmin:
                 return math.inf, 0
             b = t_max
-        s = math.sin(w * b)
-        c = math.cos(w * b)
+        ph = phase(b, p)
+        s = math.sin(ph)
+        c = math.cos(ph)
         zb, vzb = flight_z(st, i, b, s, c, p)
         fb = sgn * (zb - level)
         if fb < -ftol and f > 0.0:
@@ -104,7 +93,8 @@ def first_root(st, i, t_start, level, sgn, t_max, p):
                 mid = 0.5 * (lo + hi)
                 if mid <= lo or mid >= hi:
                     break
-                zm, vzm = flight_z(st, i, mid, math.sin(w * mid), math.cos(w * mid), p)
+                ph = phase(mid, p)
+                zm, vzm = flight_z(st, i, mid, math.sin(ph), math.cos(ph), p)
                 if sgn * (zm - level) > 0.0:
                     lo = mid
                 else:
@@ -122,8 +112,8 @@ def first_root(st, i, t_start, level, sgn, t_max, p):
 def resting_gap(st, i, t, xj, zj, p):
     """(G, G', Δz, vz): the gap G = |r_i(t) − r_j| − d [mm] of flying grain i to a resting grain at (xj, zj),
     its rate G' [mm/cs], and the height difference Δz = z_i − zj and vertical speed of i."""
-    w = p.omega
-    z, vz = flight_z(st, i, t, math.sin(w * t), math.cos(w * t), p)
+    ph = phase(t, p)
+    z, vz = flight_z(st, i, t, math.sin(ph), math.cos(ph), p)
     dx = st[i, ST_X] + st[i, ST_VX] * (t - st[i, ST_T0]) - xj
     dz = z - zj
     r = math.sqrt(dx * dx + dz * dz)
@@ -147,22 +137,25 @@ def pair_root(st, i, xj, zj, t_start, t_max, p):
     d = p.diam
     ftol = p.root_tol
     hmin = p.root_min_step
+    dip = ROOT_DIP * ftol
     a = t_start
     f, fp, dz, vz = resting_gap(st, i, a, xj, zj, p)
     if f < -p.overlap_tol and fp < 0.0:
         return -1.0, 0
     vtol = ROUNDOFF * (abs(st[i, ST_VX]) + abs(st[i, ST_VZ]) + p.grav + p.amp * p.omega)
-    ftol, hmin = _late_tolerance(ftol, hmin, t_start, p)
     h_last = 0.0
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
             return a, 0
-        h = _safe_step(f, fp, mm)
+        # in contact within the tolerance but not approaching (a grain left on the level at the lift-off, or
+        # sliding along a resting one): the step keeps f above min(f, 0) − dip, and grows geometrically
+        fs = f if f > ftol else max(f, 0.0) + dip
+        h = _safe_step(fs, fp, mm)
         h_try = 4.0 * h_last
         if h_try > h:
             m = mm * (abs(dz) + abs(vz) * h_try + 0.5 * mm * h_try * h_try) / d
             if m < mm:
-                h = max(h, min(_safe_step(f, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
+                h = max(h, min(_safe_step(fs, fp, m), h_try))  # the bound m holds on [a, a + h_try] only
         if h < hmin:
             h = hmin
         h_last = h
