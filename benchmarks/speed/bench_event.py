@@ -3,7 +3,7 @@
     python -m benchmarks.speed.bench_event speed [--periods 4 --transient 1 --seeds 3 --prep DIR
         --rough --soft-dt-fraction 200]
     python -m benchmarks.speed.bench_event scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
-        --tcs 0.001 --alphas 2]
+        --tcs 0.001 --alphas 2 --hard-preparation]
 
 ``speed``: wall time per period of the shaking (preparation excluded) and events/s, soft against event at
 t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 cs (α = 2, seeds 0..k-1; the
@@ -17,7 +17,7 @@ experiment ``models``).
 layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft
 bed's settling at 0.01 cs and its separation into hard disks, timed on its own), and of the shaking per period,
 collisions per period, events/s and µs per collision (O(log N) per event: the heap; the cells keep every search
-local).
+local). ``--hard-preparation``: the event engine's own preparation instead (its time in the settling column).
 
 Whether the two engines agree: ``benchmarks.studies.soft_vs_event``; the engine: ``docs/event-engine.md``.
 """
@@ -76,17 +76,21 @@ def scale(a) -> None:
     with prepared_dir(a.prep) as prep:
         for n, al, tc in ((n, al, tc) for n in ns for al in alphas for tc in tcs):
             c = RunConfig(engine="event", contact_time=tc, n_grains=n, width=13.0 * n / 100, alpha=al, seed=0,
-                          periods=a.periods, transient=a.transient)
+                          periods=a.periods, transient=a.transient,
+                          event_preparation="hard" if a.hard_preparation else "soft")
             r = Runner(c)
             t0 = time.perf_counter()
             r.prepare(prep)
             t_prep = time.perf_counter() - t0
-            soft = Runner(c.replace(engine="soft", contact_time=0.01))
-            soft.prepare(prep)  # the same settled bed, from the cache
-            t0 = time.perf_counter()
-            hard_rest_state(soft.sim.positions, c.diameter * (1.0 - c.event_core_slack), r.width,
-                            0.5 * c.gravity * c.contact_time**2)
-            t_sep = time.perf_counter() - t0
+            if a.hard_preparation:  # the event engine's own preparation: no soft bed, nothing to separate
+                t_sep = 0.0
+            else:
+                soft = Runner(c.replace(engine="soft", contact_time=0.01))
+                soft.prepare(prep)  # the same settled bed, from the cache
+                t0 = time.perf_counter()
+                hard_rest_state(soft.sim.positions, c.diameter * (1.0 - c.event_core_slack), r.width,
+                                0.5 * c.gravity * c.contact_time**2)
+                t_sep = time.perf_counter() - t0
             settle = r.settle_seconds if r.settle_seconds else t_prep - t_sep
             ev0 = r.sim.collisions
             t0 = time.perf_counter()
@@ -118,6 +122,8 @@ def main(argv=None) -> None:
     p.add_argument("--alphas", default=None, help="scale: accelerations (default 2)")
     p.add_argument("--rough", action="store_true", help="speed: pair and wall friction mu = 0.5 with rotation")
     p.add_argument("--soft-dt-fraction", type=float, default=200.0, help="speed --rough: the soft runs' dt = t_c/this")
+    p.add_argument("--hard-preparation", action="store_true",
+                   help="scale: the event engine prepares its own bed (event_preparation = hard)")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
     run_mode(MODES, p.parse_args(argv))
 

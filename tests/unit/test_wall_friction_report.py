@@ -126,3 +126,24 @@ def test_a_control_that_changes_the_answer_says_so(tmp_path):
     assert "**Answer (viscous pairs): yes.**" in text
     assert "Control w = 0.05: no at μ_w = 0.5 (claim 3 not reproduced" in text
     assert "where the box of the paper gives yes: the control changes the answer." in text
+
+
+def test_the_controls_at_the_realistic_tc_stand_beside_the_papers_box_with_their_z(tmp_path):
+    """The controls' beds at t_c = 0.001 cs against the paper's box with viscous pairs at the same μ_w: a control
+    whose h_cm is 0.4 mm higher with seed s.e. 0.2/sqrt(3) on both sides reads z = +2.4; without the main sweep, the
+    cells say so."""
+    main = sweep(dies)
+    ctl = sweep(dies, variants=("w = 0.05",), mus=[0.5, math.inf])
+    for ds, hs in ((main, [7.6, 7.8, 8.0]), (ctl, [8.0, 8.2, 8.4])):
+        ds["v0"] = ds["sigma"] * 0 + 1.0
+        ds["h_cm"] = xr.zeros_like(ds["sigma"]) + np.array(hs)
+    rows = wf.control_rows(ctl, main, REALISTIC_TC)
+    assert [r[:3] for r in rows] == [["w = 0.05", "0.5", "3"], ["w = 0.05", "∞ (the paper's wall)", "3"]]
+    z = 0.4 / math.hypot(0.2 / math.sqrt(3), 0.2 / math.sqrt(3))
+    assert all(r[-1] == f"8.2 ± 0.12 / 7.8 ± 0.12 ({z:+.1f})" for r in rows)
+    assert wf.control_rows(ctl, None, REALISTIC_TC)[0][-1].endswith("/ not yet run")
+    for name, ds in (("wall-friction", main), ("wall-friction-controls", ctl)):
+        (tmp_path / name).mkdir()
+        ds.to_netcdf(tmp_path / name / "sweep.nc")
+    text = " ".join(str(b[1]) for b in wf.wall_friction_blocks(tmp_path))
+    assert f"**The controls at t_c = {REALISTIC_TC:g} cs**" in text

@@ -114,6 +114,58 @@ def event_rows(event, soft, tc: float) -> list[list[str]]:
     return rows
 
 
+def _at_tc(ds, tc: float):
+    """``ds`` at the contact time closest to ``tc`` within rounding, or None."""
+    tcs = [t for t in ds["contact_time"].values.tolist() if math.isclose(t, tc)]
+    return ds.sel(contact_time=tcs[0]) if tcs else None
+
+
+def control_rows(ctl, soft, tc: float) -> list[list[str]]:
+    """Per control and μ_w at t_c = ``tc``: the control's bed against the paper's box with viscous pairs (sweep
+    ``wall-friction``) at the same μ_w: mean ± s.e. over seeds of each, and z of their difference."""
+    from vibrobed.analysis.stats import stat_of
+
+    c_tc = _at_tc(ctl, tc)
+    s_tc = None if soft is None or "viscous pairs" not in soft["variant"].values.tolist() else _at_tc(
+        soft.sel(variant="viscous pairs"), tc)
+    if c_tc is None:
+        return []
+    rows = []
+    for var in c_tc["variant"].values.tolist():
+        for mu in c_tc["wall_friction"].values.tolist():
+            one = c_tc.sel(variant=var, wall_friction=mu)
+            ok = one["status"] == "ok"
+            base = None
+            if s_tc is not None:
+                mus = [m for m in s_tc["wall_friction"].values.tolist() if math.isclose(m, mu)]
+                base = s_tc.sel(wall_friction=mus[0]) if mus else None
+            row = [var, _mu_text(mu), str(int(ok.sum()))]
+            for key, _ in EVENT_VALUES:
+                if key not in one:  # a sweep without the observable
+                    row.append("—")
+                    continue
+                cv = stat_of(one[key].where(ok).values)
+                bv = (stat_of(base[key].where(base["status"] == "ok").values) if base is not None and key in base
+                      else stat_of([]))
+                row.append(_pair_text(cv, bv))
+            rows.append(row)
+    return rows
+
+
+def control_blocks(ctl, soft) -> list[tuple]:
+    """The controls at the realistic t_c, beside the paper's box (shown, not judged)."""
+    from vibrobed.study.experiments import REALISTIC_TC
+
+    rows = control_rows(ctl, soft, REALISTIC_TC)
+    if not rows:
+        return []
+    head = (f"**The controls at t_c = {REALISTIC_TC:g} cs** (shown, not judged: the rule looks at the t_c of Fig. 4). "
+            f"Each cell is control / the paper's box with viscous pairs at the same μ_w, mean ± s.e. over seeds, and z "
+            f"of their difference.")
+    cols = ["control", "side walls' μ_w", "seeds", *[name + ": control / paper's box (z)" for _, name in EVENT_VALUES]]
+    return [("p", head), ("table", cols, rows)]
+
+
 def event_blocks(out: Path, soft) -> list[tuple]:
     """The hard-disk counterparts of the section's beds at each finite μ_w, beside the soft bed at the same t_c."""
     from vibrobed.study.experiments import REALISTIC_TC
@@ -156,6 +208,7 @@ def wall_friction_blocks(out: Path) -> list[tuple]:
                           if a == a0 else
                           f"Control {var}: {a} at μ_w = {JUDGED_MU:g} (claim 3 {pair[0]}, claim 5 {pair[1]}), where "
                           f"the box of the paper gives {a0}: the control changes the answer."))
+        b += control_blocks(ctl, ds)
     b += event_blocks(out, ds)
     if (out / "wall-friction" / "wall_friction.png").exists():
         b.append(("img", "wall-friction/wall_friction.png", "J_u (the seed mean of Ĵ², signed square root) and σ "
