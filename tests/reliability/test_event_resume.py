@@ -87,6 +87,12 @@ def test_engine_switch_keeps_keys_and_refuses_other_models():
     assert b1["steps_per_period"] == b2["steps_per_period"] == 20
     assert b1["max_events"] == 200 * 10**8
     assert step_budget(RunConfig(contact_time=1e-3))["steps_per_period"] > 10_000
+    # the event engine's own preparation counts as HARD_PREPARATION_PERIODS periods of its steps, not the soft
+    # preparation's steps at dt = 0.01 cs / 50 (millions)
+    from vibrobed.engines.event.kind import HARD_PREPARATION_PERIODS
+
+    hard = step_budget(RunConfig(engine="event", contact_time=1e-3, event_preparation="hard"))
+    assert abs(hard["preparation"] - HARD_PREPARATION_PERIODS * 20) <= 1 and hard["preparation"] < b1["preparation"] / 1000  # ceil of exp(log)
 
 
 def test_event_run_matches_soft_preparation(tmp_path):

@@ -98,6 +98,7 @@ def _budget(c) -> dict[str, float]:
     spp = engine_kind(c.engine).steps_per_period(c, _sampling(c))
     # rounded up to a multiple of the samplings: exactly as the run does, or (out of the float range) a bound
     log_spp = math.log(spp) if spp is not None else logadd(log_per, math.log(_sampling(c)))
+    log_prep = engine_kind(c.engine).log_preparation_steps(c, log_prep, log_spp)
     log_shake = math.log(c.transient + c.periods) + log_spp
     log_total = logadd(log_prep, log_shake)
     rate = SECONDS_PER_STEP + SECONDS_PER_GRAIN_STEP * c.n_grains
@@ -185,7 +186,8 @@ def step_budget(config: RunConfig) -> dict[str, Any]:
     ``max_steps`` steps.
 
     The event engine (``engine = "event"``) prepares its bed with the soft engine at
-    :func:`prepare_contact_time`; its shaking costs events, not steps: its steps are where the
+    :func:`prepare_contact_time`, or (``event_preparation = "hard"``) itself, counted as
+    HARD_PREPARATION_PERIODS periods of its steps; its shaking costs events, not steps: its steps are where the
     protocol looks (steps_per_period of them, independent of t_c), ``max_events`` is the
     storm cap over the whole shaking ((transient + periods) × event_cap_per_period) and
     ``seconds`` adds the shaking at about SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs / t_c)^½ per period.

@@ -161,6 +161,9 @@ class EngineKind(Protocol):
     def steps_per_period(self, config, sampling: int) -> int | None:
         """The run's steps per period, a multiple of ``sampling`` (None: beyond the float range)."""
 
+    def log_preparation_steps(self, config, log_soft_steps: float, log_steps_per_period: float) -> float:
+        """ln of the preparation's steps: the soft preparation's ``exp(log_soft_steps)``, or the engine's own."""
+
     def log_seconds(self, config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
         """ln of a rough estimate of the run's wall time [s]."""
 

@@ -103,6 +103,14 @@ def steps_per_period(config, sampling: int) -> int:
     return sampling * math.ceil(MIN_STEPS_PER_PERIOD / sampling)
 
 
+def log_preparation_steps(config, log_soft_steps: float, log_steps_per_period: float) -> float:
+    """The soft preparation's steps, or with ``event_preparation = "hard"`` HARD_PREPARATION_PERIODS periods of this
+    engine's steps (where its protocol looks)."""
+    if config.event_preparation == "hard":
+        return math.log(HARD_PREPARATION_PERIODS) + log_steps_per_period
+    return log_soft_steps
+
+
 def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
     """The preparation (the soft one's steps, or HARD_PREPARATION_PERIODS of events), plus the shaking at
     SECONDS_PER_PERIOD_GRAIN × N × max(1, 0.001 cs/t_c)^½ a period (it costs events, not steps)."""

@@ -56,6 +56,11 @@ def steps_per_period(config, sampling: int) -> int | None:
     return sampling * math.ceil(base / sampling)
 
 
+def log_preparation_steps(config, log_soft_steps: float, log_steps_per_period: float) -> float:
+    """The soft preparation's steps: the bed is prepared by this engine."""
+    return log_soft_steps
+
+
 def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_seconds: float) -> float:
     """Every step, preparation and shaking alike, costs ``exp(log_step_seconds)``."""
     from vibrobed.config.budget import logadd
