@@ -147,3 +147,35 @@ def test_the_controls_at_the_realistic_tc_stand_beside_the_papers_box_with_their
         ds.to_netcdf(tmp_path / name / "sweep.nc")
     text = " ".join(str(b[1]) for b in wf.wall_friction_blocks(tmp_path))
     assert f"**The controls at t_c = {REALISTIC_TC:g} cs**" in text
+
+
+def test_a_section_is_spliced_in_place_of_its_old_text():
+    from vibrobed.reproduction.render import splice_section
+
+    md = "# R\n\n## A\n\nold a\n\n## B\n\nold b\n\n## C\n\nc\n"
+    assert splice_section(md, "## B\n\nnew b\n") == "# R\n\n## A\n\nold a\n\n## B\n\nnew b\n\n## C\n\nc\n"
+    assert splice_section(md, "## C\n\nnew c") == "# R\n\n## A\n\nold a\n\n## B\n\nold b\n\n## C\n\nnew c\n"
+    with pytest.raises(ValueError, match="no section 'D'"):
+        splice_section(md, "## D\n\nx")
+    with pytest.raises(ValueError, match="heading"):
+        splice_section(md, "no heading")
+
+
+def test_the_wall_friction_section_is_rebuilt_from_its_sweeps_alone(tmp_path, capsys):
+    """`vibrobed reproduce --section wall-friction` sets the section rebuilt from the sweeps into REPORT.md and
+    REPORT.html and leaves every other section as it was (their runs are not needed); other sections are refused."""
+    from vibrobed.cli.main import main
+
+    head = "## Beyond the paper: wall friction against contact time"
+    (tmp_path / "REPORT.md").write_text(f"# Report\n\n## Claim 1\n\nkept\n\n{head}\n\nstale\n\n## Later\n\nkept too\n")
+    assert main(["reproduce", "--out", str(tmp_path), "--section", "wall-friction"]) == 0
+    md = (tmp_path / "REPORT.md").read_text()
+    assert "stale" not in md and "Not yet run" in md and md.count("kept") == 2 and md.index(head) < md.index("## Later")
+    assert "Not yet run" in (tmp_path / "REPORT.html").read_text()
+    (tmp_path / "wall-friction").mkdir()
+    sweep(dies).to_netcdf(tmp_path / "wall-friction" / "sweep.nc")
+    assert main(["reproduce", "--out", str(tmp_path), "--section", "wall-friction"]) == 0
+    assert "**Answer (viscous pairs): yes.**" in (tmp_path / "REPORT.md").read_text()
+    assert main(["reproduce", "--out", str(tmp_path), "--section", "models"]) == 2
+    assert main(["reproduce", "--out", str(tmp_path / "none"), "--section", "wall-friction"]) == 2
+    assert "no report" in capsys.readouterr().err

@@ -126,6 +126,17 @@ def cmd_reproduce(args) -> int:
 
     workers = _workers(args.workers) if args.workers is not None else None
     out = Path(args.out)
+    if args.section is not None:
+        from vibrobed.reproduction.pipeline import REFRESHABLE, refresh_section
+
+        if args.section not in REFRESHABLE:
+            raise UsageError(f"--section: one of {', '.join(REFRESHABLE)} (got {args.section!r})")
+        try:
+            report = refresh_section(out, args.section)
+        except (FileNotFoundError, ValueError) as exc:
+            raise UsageError(f"--section: {exc}") from None
+        print(f"rebuilt the section {args.section!r} of {report} and {report.with_suffix('.html')} from its sweeps")
+        return 0
     mode = "quick" if args.quick else "full"
     print(f"reproducing the paper ({mode} parameters) into {out}", file=sys.stderr)
     if args.max_seeds is not None and (isinstance(args.max_seeds, str) or not args.settle):
@@ -168,4 +179,6 @@ def add_parsers(sub) -> None:
     r.add_argument("--max-seeds", type=_int_or_text, default=None, help="with --settle: at most this many seeds (12)")
     r.add_argument("--beyond", action="store_true",
                    help="also run the experiments beyond the paper (preparation, preparation-onsets, models)")
+    r.add_argument("--section", default=None, metavar="NAME",
+                   help="only rebuild the report's section NAME (wall-friction) from its sweeps in DIR; no runs")
     r.set_defaults(func=cmd_reproduce)

@@ -66,3 +66,20 @@ def render_html(markdown: str, out: Path) -> str:
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
             f"<title>vibrobed reproduction report</title>\n<style>{HTML_STYLE}</style></head><body>\n"
             f"{body}</body></html>\n")
+
+
+def splice_section(markdown: str, section: str) -> str:
+    """``markdown`` with the section (``## heading`` to the next ``## ``, or the end) whose heading opens
+    ``section`` replaced by ``section``. Raises ValueError when ``markdown`` has no such section."""
+    head = section.split("\n", 1)[0]
+    if not head.startswith("## "):
+        raise ValueError(f"a section starts with its '## ' heading, got {head[:60]!r}")
+    lines = markdown.split("\n")
+    try:
+        i = lines.index(head)
+    except ValueError:
+        raise ValueError(f"the report has no section {head[3:]!r}") from None
+    j = next((k for k in range(i + 1, len(lines)) if lines[k].startswith("## ")), len(lines))
+    body = section.rstrip("\n").split("\n") + [""]
+    return "\n".join(lines[:i] + body + lines[j:])
+
