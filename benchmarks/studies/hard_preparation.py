@@ -9,7 +9,7 @@ event engine's protocol with the resting rule on from the pour (no TC-alone stag
 the paper's depth. Prints one line per seed, then mean ± s.e. over seeds of each and z = (hard − soft)/combined
 s.e.; with --out also writes them there.
 
-    python -m benchmarks.studies.hard_preparation [--grains 100] [--seeds 0-9] [--out FILE]
+    python -m benchmarks.studies.hard_preparation [--grains 100] [--seeds 0-9] [--rough] [--out FILE]
 """
 
 from __future__ import annotations
@@ -28,12 +28,14 @@ from vibrobed.engines.event.kind import hard_preparation
 from vibrobed.engines.event.preparation import hard_rest_state
 from vibrobed.runner.fields import hexatic
 
+ROUGH = {"friction_coefficient": 0.5, "rotation": True, "event_resting": False, "dt_fraction": 200.0}
 
-def rest_state(n: int, seed: int, how: str) -> tuple[float, float, float, bool]:
+
+def rest_state(n: int, seed: int, how: str, rough: bool = False) -> tuple[float, float, float, bool]:
     """(h_cm0 [mm], mean |ψ6|, wall time [s], settled) of the event engine's bed prepared ``how`` (soft, hard or
-    frozen)."""
+    frozen); ``rough``: grains and walls of Coulomb μ = 0.5 with rotation (the study's rough pairs, ROUGH)."""
     c = RunConfig(engine="event", n_grains=n, width=13.0 * n / 100, contact_time=0.001, alpha=2.0, seed=seed,
-                  event_preparation="soft" if how == "soft" else "hard")
+                  event_preparation="soft" if how == "soft" else "hard", **(ROUGH if rough else {}))
     shaken = Container.from_alpha(c.box_width, c.amplitude, c.alpha, c.gravity)
     t = time.perf_counter()
     if how == "frozen":
@@ -60,17 +62,19 @@ def main(argv=None) -> None:
     ap.add_argument("--grains", type=int, default=100)
     ap.add_argument("--seeds", default="0-9", help="a range A-B or a list A,B,C")
     ap.add_argument("--out", help="also write the table to this file")
+    ap.add_argument("--rough", action="store_true",
+                    help="grains and walls of Coulomb mu = 0.5 with rotation (the soft preparation at dt = t_c/200)")
     args = ap.parse_args(argv)
     seeds = _seeds(args.seeds)
     lines = [f"N = {args.grains}, box {13.0 * args.grains / 100:g} d0, t_c = 0.001 cs (prepared at 0.01 cs), "
-             f"seeds {seeds[0]}..{seeds[-1]}",
+             f"seeds {seeds[0]}..{seeds[-1]}" + (", rough: mu = mu_w = 0.5 with rotation" if args.rough else ""),
              f"{'seed':>4} {'h_cm0 soft':>11} {'h_cm0 hard':>11} {'h frozen':>9} {'psi6 soft':>10} {'psi6 hard':>10} "
              f"{'psi6 frozen':>11} {'s soft':>8} {'s hard':>8}"]
     print("\n".join(lines), flush=True)
     rows = {"soft": [], "hard": [], "frozen": []}
-    rest_state(args.grains, seeds[0], "hard")  # compile the event kernels before timing
+    rest_state(args.grains, seeds[0], "hard", args.rough)  # compile the event kernels before timing
     for seed in seeds:
-        soft, hard, frozen = (rest_state(args.grains, seed, how) for how in ("soft", "hard", "frozen"))
+        soft, hard, frozen = (rest_state(args.grains, seed, how, args.rough) for how in ("soft", "hard", "frozen"))
         rows["soft"].append(soft)
         rows["hard"].append(hard)
         rows["frozen"].append(frozen)
