@@ -29,7 +29,7 @@ PREPARATION_FIELDS = (
     "n_grains", "diameter", "width", "gravity", "restitution", "contact_time", "tangential_ratio", "wall_factor",
     "wall_tangential_factor", "clip_normal", "settle_time", "settle_tolerance", "seed", "integrator", "dt_fraction", "skin",
     "amplitude", "compaction_taps", "compaction_alpha", "contact_law", "reference_velocity", "friction_coefficient",
-    "tangential_stiffness_ratio", "rotation", "diameter_spread",
+    "tangential_stiffness_ratio", "rotation", "diameter_spread", "wall_friction", "bottom_friction",
 )
 # the pair list and the contacts' history in a Simulation state: stored with a settled bed whose
 # contacts keep history, so that shaking starts from the same springs with or without the cache
