@@ -179,3 +179,21 @@ def test_the_wall_friction_section_is_rebuilt_from_its_sweeps_alone(tmp_path, ca
     assert main(["reproduce", "--out", str(tmp_path), "--section", "models"]) == 2
     assert main(["reproduce", "--out", str(tmp_path / "none"), "--section", "wall-friction"]) == 2
     assert "no report" in capsys.readouterr().err
+
+
+def test_runs_that_shared_a_bed_across_the_walls_are_named_in_the_section(tmp_path):
+    """Rest heights bit-identical across μ_w at one (pair model, t_c, seed) mean one shared prepared bed: of 6 μ_w
+    sharing one, 5 started from another's; distinct rest heights (each run its own bed) give no caveat."""
+    ds = sweep(dies)
+    n_groups = ds.sizes["variant"] * ds.sizes["contact_time"] * ds.sizes["seed"]
+    rng = np.random.default_rng(3)
+    own = rng.uniform(7.0, 7.4, (ds.sizes["variant"], ds.sizes["contact_time"], ds.sizes["wall_friction"], ds.sizes["seed"]))
+    ds["h_cm0"] = (ds["J2_u"].dims, own)
+    assert wf.shared_beds(ds) == (0, own.size) and wf.shared_beds_text("wall-friction", ds) is None
+    one = np.broadcast_to(own[:, :, :1, :], own.shape).copy()  # every μ_w the first one's bed
+    ds["h_cm0"] = (ds["J2_u"].dims, one)
+    assert wf.shared_beds(ds) == (n_groups * (ds.sizes["wall_friction"] - 1), one.size)
+    (tmp_path / "wall-friction").mkdir()
+    ds.to_netcdf(tmp_path / "wall-friction" / "sweep.nc")
+    text = " ".join(str(b[1]) for b in wf.wall_friction_blocks(tmp_path))
+    assert f"**Caveat (wall-friction).** {n_groups * 5} of {one.size} runs started from a bed" in text

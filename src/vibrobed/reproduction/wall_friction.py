@@ -45,6 +45,33 @@ def _paper_tcs(ds):
     return ds.sel(contact_time=keep)
 
 
+def shared_beds(ds) -> tuple[int, int]:
+    """(runs that started from a bed prepared by a run with other side walls, finished runs) in a sweep over
+    ``wall_friction``. Runs at one (variant, t_c, seed) whose rest heights h_cm0 are bit-identical across μ_w
+    shared one prepared bed (the preparation key left μ_w out until it was fixed); one of each group made it."""
+    import numpy as np
+
+    if "h_cm0" not in ds or "wall_friction" not in ds.dims:
+        return 0, 0
+    h = ds["h_cm0"].where(ds["status"] == "ok").transpose(..., "wall_friction").values
+    flat = h.reshape(-1, h.shape[-1])
+    n_ok = int(np.isfinite(flat).sum())
+    shared = sum(int(np.isfinite(row).sum()) - len(np.unique(row[np.isfinite(row)])) for row in flat)
+    return shared, n_ok
+
+
+def shared_beds_text(name: str, ds) -> str | None:
+    """The section's caveat for a sweep whose runs shared beds across μ_w (None: none did)."""
+    k, n = shared_beds(ds)
+    if not k:
+        return None
+    return (f"**Caveat ({name}).** {k} of {n} runs started from a bed that a run with other side walls had prepared: "
+            f"the preparation's key left out μ_w, so all μ_w at one (pair model, t_c, seed) shared the first one's bed "
+            f"(found and fixed after these runs; a run repeated alone prepares its own). Their walls act from the first "
+            f"shaken period, their rest state is another μ_w's. To replace them, remove their run directories "
+            f"(`run_key` in `{name}/sweep.nc`) and run `vibrobed reproduce --beyond` again.")
+
+
 def answer(v3: str, v5: str) -> str:
     """The section's answer from the verdicts of claims 3 and 5 at μ_w = 0.5."""
     if v3 == REPRODUCED and v5 == REPRODUCED:
@@ -190,6 +217,11 @@ def wall_friction_blocks(out: Path) -> list[tuple]:
     if ds is None or "wall_friction" not in ds.dims:
         b.append(("p", "Not yet run (`vibrobed reproduce --beyond` runs it; about 8 core-hours)."))
         return b
+    for name, sweep in (("wall-friction", ds), ("wall-friction-controls", sweep_or_none(out, "wall-friction-controls")),
+                        ("wall-friction-event", sweep_or_none(out, "wall-friction-event"))):
+        caveat = None if sweep is None else shared_beds_text(name, sweep)
+        if caveat:
+            b.append(("p", caveat))
     rows, judged = verdict_rows(ds)
     b.append(("table", ["pair model", "side walls' μ_w", "claim 3: convection falls with t_c",
                         "claim 5: its rise where σ ≈ 1, σ ≫ 1 at small t_c", "seeds per point (least)"], rows))
