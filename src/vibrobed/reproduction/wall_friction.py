@@ -114,69 +114,54 @@ def _pair_text(hard, soft) -> str:
     return f"{hard.text()} / {soft.text()} ({z:+.1f})" if math.isfinite(z) else f"{hard.text()} / {soft.text()}"
 
 
+def _near(ds, dim: str, value: float):
+    """``ds`` at the coordinate of ``dim`` equal to ``value`` within rounding, or None (also for ``ds`` None)."""
+    if ds is None:
+        return None
+    hits = [v for v in ds[dim].values.tolist() if math.isclose(v, value)]
+    return ds.sel({dim: hits[0]}) if hits else None
+
+
+def _compare_row(var: str, mu: float, one, base) -> list[str]:
+    """[variant, μ_w, finished seeds, then per EVENT_VALUES "one / base (z)"] for one point against another
+    (``base`` None: "not yet run")."""
+    from vibrobed.analysis.stats import stat_of
+
+    ok = one["status"] == "ok"
+    row = [var, _mu_text(mu), str(int(ok.sum()))]
+    for key, _ in EVENT_VALUES:
+        if key not in one:  # a sweep without the observable
+            row.append("—")
+            continue
+        a = stat_of(one[key].where(ok).values)
+        b = (stat_of(base[key].where(base["status"] == "ok").values) if base is not None and key in base
+             else stat_of([]))
+        row.append(_pair_text(a, b))
+    return row
+
+
 def event_rows(event, soft, tc: float) -> list[list[str]]:
     """Per pair model and finite μ_w: the event engine's point (sweep ``wall-friction-event``) against the soft
     bed at t_c = ``tc`` (sweep ``wall-friction``, or ``None``): mean ± s.e. over seeds of each, and z."""
-    from vibrobed.analysis.stats import stat_of
-
     rows = []
     for var in event["variant"].values.tolist():
+        soft_tc = (_near(soft.sel(variant=var), "contact_time", tc)
+                   if soft is not None and var in soft["variant"].values.tolist() else None)
         for mu in event["wall_friction"].values.tolist():
-            hard = event.sel(variant=var, wall_friction=mu)
-            ok_h = hard["status"] == "ok"
-            s_sel = None
-            if soft is not None and var in soft["variant"].values.tolist():
-                cand = soft.sel(variant=var)
-                tcs = [t for t in cand["contact_time"].values.tolist() if math.isclose(t, tc)]
-                mus = [m for m in cand["wall_friction"].values.tolist() if math.isclose(m, mu)]
-                if tcs and mus:
-                    s_sel = cand.sel(contact_time=tcs[0], wall_friction=mus[0])
-            row = [var, _mu_text(mu), str(int(ok_h.sum()))]
-            for key, _ in EVENT_VALUES:
-                h = stat_of(hard[key].where(ok_h).values)
-                sv = (stat_of(s_sel[key].where(s_sel["status"] == "ok").values) if s_sel is not None
-                      else stat_of([]))
-                row.append(_pair_text(h, sv))
-            rows.append(row)
+            rows.append(_compare_row(var, mu, event.sel(variant=var, wall_friction=mu), _near(soft_tc, "wall_friction", mu)))
     return rows
-
-
-def _at_tc(ds, tc: float):
-    """``ds`` at the contact time closest to ``tc`` within rounding, or None."""
-    tcs = [t for t in ds["contact_time"].values.tolist() if math.isclose(t, tc)]
-    return ds.sel(contact_time=tcs[0]) if tcs else None
 
 
 def control_rows(ctl, soft, tc: float) -> list[list[str]]:
     """Per control and μ_w at t_c = ``tc``: the control's bed against the paper's box with viscous pairs (sweep
     ``wall-friction``) at the same μ_w: mean ± s.e. over seeds of each, and z of their difference."""
-    from vibrobed.analysis.stats import stat_of
-
-    c_tc = _at_tc(ctl, tc)
-    s_tc = None if soft is None or "viscous pairs" not in soft["variant"].values.tolist() else _at_tc(
-        soft.sel(variant="viscous pairs"), tc)
+    c_tc = _near(ctl, "contact_time", tc)
     if c_tc is None:
         return []
-    rows = []
-    for var in c_tc["variant"].values.tolist():
-        for mu in c_tc["wall_friction"].values.tolist():
-            one = c_tc.sel(variant=var, wall_friction=mu)
-            ok = one["status"] == "ok"
-            base = None
-            if s_tc is not None:
-                mus = [m for m in s_tc["wall_friction"].values.tolist() if math.isclose(m, mu)]
-                base = s_tc.sel(wall_friction=mus[0]) if mus else None
-            row = [var, _mu_text(mu), str(int(ok.sum()))]
-            for key, _ in EVENT_VALUES:
-                if key not in one:  # a sweep without the observable
-                    row.append("—")
-                    continue
-                cv = stat_of(one[key].where(ok).values)
-                bv = (stat_of(base[key].where(base["status"] == "ok").values) if base is not None and key in base
-                      else stat_of([]))
-                row.append(_pair_text(cv, bv))
-            rows.append(row)
-    return rows
+    s_tc = (_near(soft.sel(variant="viscous pairs"), "contact_time", tc)
+            if soft is not None and "viscous pairs" in soft["variant"].values.tolist() else None)
+    return [_compare_row(var, mu, c_tc.sel(variant=var, wall_friction=mu), _near(s_tc, "wall_friction", mu))
+            for var in c_tc["variant"].values.tolist() for mu in c_tc["wall_friction"].values.tolist()]
 
 
 def control_blocks(ctl, soft) -> list[tuple]:
