@@ -121,6 +121,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
         if st[i, ST_REST] != 0.0:
             n_rest += 1
     kw, t_wake = first_lift_off(t_now, p)
+    t_press = pressed_from(t_wake, p)  # a(t) < 0 on [t_press, t_wake): where a grain may come to rest
     pops = 0
     while True:
         i = heap[0]
@@ -144,6 +145,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                 return
             kw += 1
             t_wake = lift_off(kw, p)
+            t_press = pressed_from(t_wake, p)
             continue
         if not te <= t_end:
             break
@@ -153,6 +155,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
         while t_wake <= te:  # no grain rests: the next lift-off that matters is after now
             kw += 1
             t_wake = lift_off(kw, p)
+            t_press = pressed_from(t_wake, p)
         while sdt > 0.0 and sample_k[0] * sdt <= te:
             sample(st, sample_k[0] * sdt, p, obs)
             sample_k[0] += 1
@@ -196,7 +199,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                 up = nzv if s_ == i else -nzv  # vertical component of the normal from s to f
                 u_reb = eps * (-vn if vn < 0.0 else 0.0)
                 acc = accel(te, p)
-                pressed = te >= pressed_from(t_wake, p)  # a(t) < 0 by the lift-off schedule (t_wake > te here)
+                pressed = te >= t_press  # a(t) < 0 by the lift-off schedule (t_wake > te here)
                 slow = pressed and 2.0 * u_reb < -acc * tc
                 # held: from below, or within |a| t_c² of the bottom or a resting grain below, or wedged (a second
                 # collision at this same instant: a grain squeezed between resting ones, a zero-time cascade)
@@ -305,7 +308,7 @@ def run_events(st, tlast, count, cx, cz, t_now, t_end, max_events, sample_k, par
                         st[i, ST_VX] *= p.tan_bottom
                 if rest_on:
                     acc = accel(te, p)
-                    if te >= pressed_from(t_wake, p) and (elastic or 2.0 * st[i, ST_VZ] < -acc * tc):
+                    if te >= t_press and (elastic or 2.0 * st[i, ST_VZ] < -acc * tc):
                         set_rest(st, i)
                         n_rest += 1
                         rep.rest += 1
