@@ -32,10 +32,12 @@ from vibrobed.analysis.sweeps import REFINE, sweep_or_none
 from vibrobed.reproduction.claims import evaluate
 from vibrobed.reproduction.render import render_html, render_markdown, splice_section
 from vibrobed.reproduction.sections import build_blocks, why_undecided
+from vibrobed.reproduction.wall_friction import wall_friction_blocks
 
 META_FILE = "reproduce.json"
 # report sections that can be rebuilt from their own sweeps alone (refresh_section; `vibrobed reproduce --section`)
-REFRESHABLE = ("wall-friction",)
+SECTIONS = {"wall-friction": wall_friction_blocks}
+REFRESHABLE = tuple(SECTIONS)
 
 
 def machine_info() -> dict[str, Any]:
@@ -91,17 +93,15 @@ def refresh_section(out: str | Path, name: str) -> Path:
     """Rebuild the report's section ``name`` (one of REFRESHABLE) from its own sweeps in ``out`` and set it into
     ``REPORT.md`` and ``REPORT.html`` in place of the old one; the other sections and their runs are not needed
     (``out/runs`` may lack them) and are left as they are. Returns the .md path."""
-    from vibrobed.reproduction.wall_friction import wall_friction_blocks
     from vibrobed.runner.results import atomic_write_text
 
-    sections = {"wall-friction": wall_friction_blocks}
-    if name not in sections:
+    if name not in SECTIONS:
         raise ValueError(f"section {name!r}: only {', '.join(REFRESHABLE)} can be rebuilt alone")
     out = Path(out)
     md_path = out / "REPORT.md"
     if not md_path.exists():
         raise FileNotFoundError(f"{md_path}: no report to set the section into (run vibrobed reproduce first)")
-    markdown = splice_section(md_path.read_text(), render_markdown(sections[name](out)))
+    markdown = splice_section(md_path.read_text(), render_markdown(SECTIONS[name](out)))
     atomic_write_text(md_path, markdown)
     atomic_write_text(out / "REPORT.html", render_html(markdown, out))
     return md_path
