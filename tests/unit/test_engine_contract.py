@@ -1,4 +1,4 @@
-"""The engine contract: both engines behind one interface, built by one factory, restored from 0.2 files.
+"""The engine contract: every engine behind one interface, built by one factory, restored from 0.2 files.
 
 The checkpoints in ``tests/data/checkpoint_0.2_*.npz`` were written by vibrobed 0.2.0 (the
 layout before the engine contract) after 3 of 5 periods of the configs below; restoring one gives the
@@ -29,9 +29,14 @@ CONFIGS_0_2 = {
 }
 
 
+# what an engine needs beyond the small bed: the moreau engine, Coulomb friction (it refuses the viscous law)
+OWN = {"moreau": dict(friction_coefficient=0.5, rotation=True, moreau_prepare_contact_time=0.05,
+                      moreau_steps_per_period=400)}
+
+
 def _bed(engine_name: str):
     c = RunConfig(**SMALL, engine=engine_name, contact_time=0.05 if engine_name == "soft" else 0.001,
-                  event_prepare_contact_time=0.05)
+                  event_prepare_contact_time=0.05, **OWN.get(engine_name, {}))
     r = Runner(c)
     r.prepare()
     return c, r
@@ -142,7 +147,9 @@ def test_make_engine_builds_the_configured_engine():
     pos = np.array([[5.0, 1.5], [9.0, 1.5]])
     soft = make_engine(RunConfig(), pos, box, 2e-4)
     event = make_engine(RunConfig(engine="event", contact_time=0.001), pos, box, 0.01)
+    moreau = make_engine(RunConfig(engine="moreau", contact_time=0.001, friction_coefficient=0.5), pos, box, 0.01)
     assert type(soft).__module__.startswith("vibrobed.engines.soft")
     assert type(event).__module__.startswith("vibrobed.engines.event")
+    assert type(moreau).__module__.startswith("vibrobed.engines.moreau")
     with pytest.raises(ValueError, match="unknown engine"):
         engine_kind("lattice")

@@ -21,6 +21,7 @@ from vibrobed.runner.protocol import Runner
 NOT_PREPARATION = {
     "alpha", "periods", "transient", "engine", "event_samples_per_period", "event_cap_per_period",
     "event_prepare_contact_time", "event_preparation", "event_resting", "event_tc_time", "event_core_slack",
+    "moreau_steps_per_period", "moreau_tolerance", "moreau_sweeps", "moreau_prepare_contact_time",
     "cell_size", "flux_samples_per_period", "flux_frame", "field_phases", "flux_blocks", "series_per_period",
     "displacement_periods", "trajectory_every", "checkpoint_every", "max_steps",
 }

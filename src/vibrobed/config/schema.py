@@ -88,8 +88,9 @@ class RunConfig:
     compaction_alpha: float = _f(2.5, "dimensionless acceleration of the compaction taps", lo=0.0, lo_open=True)
     seed: int = _f(0, "random seed of the placement", lo=0)
     # engine
-    engine: str = _f("soft", "engine: soft (time-stepped soft spheres, the paper) or event (hard disks, the t_c -> 0 limit, "
-                             "TC model of duration contact_time)", choices=ENGINE_NAMES)
+    engine: str = _f("soft", "engine: soft (time-stepped soft spheres, the paper), event (hard disks, the t_c -> 0 limit, "
+                             "TC model of duration contact_time) or moreau (rigid disks by contact dynamics)",
+                     choices=ENGINE_NAMES)
     event_samples_per_period: int = _f(2000, "event engine: samples of the time averages per period (independent of t_c)",
                                        lo=1, hi=10**7)
     event_cap_per_period: int = _f(10**8, "event engine: stop with an error after this many events in one period "
@@ -107,6 +108,14 @@ class RunConfig:
     event_core_slack: float = _f(1e-4, "event engine: the hard disks' diameter is d0 (1 - this); a box L = 13 d0 holds a "
                                        "row of 13 disks of d0 only with zero slack (an infinitely fast Newton's cradle)",
                                  lo=0.0, hi=0.01)
+    moreau_steps_per_period: int = _f(1000, "moreau engine: Moreau-Jean steps per vibration period (rounded up to a "
+                                            "multiple of the samplings)", lo=20, hi=10**8)
+    moreau_tolerance: float = _f(1e-6, "moreau engine: a step's Gauss-Seidel solve ends when no impulse changes by more "
+                                       "than this x m0 (g + A0 omega^2) h in a sweep", lo=0.0, lo_open=True, hi=1.0)
+    moreau_sweeps: int = _f(2000, "moreau engine: at most this many Gauss-Seidel sweeps a step (more: counted, not "
+                                  "refused)", lo=1, hi=10**7)
+    moreau_prepare_contact_time: float = _f(0.01, "moreau engine: the bed is prepared by the soft engine at max(contact_time, "
+                                                  "this)", "cs", lo=0.0, lo_open=True)
     # numerics
     integrator: str = _f("gear5", "time integrator", choices=("gear5", "verlet"))
     dt_fraction: float = _f(50.0, "time step dt = t_c / dt_fraction (rounded so a period is whole steps)", lo=0.0, lo_open=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import importlib
 from types import ModuleType
 
-ENGINE_NAMES = ("soft", "event")  # the soft engine first: the default, the paper's
+ENGINE_NAMES = ("soft", "event", "moreau")  # the soft engine first: the default, the paper's
 
 
 def engine_kind(name: str) -> ModuleType:
