@@ -1,7 +1,8 @@
 """The hard-disk limit with Coulomb friction: soft rough disks against rough hard disks as t_c falls.
 
     python -m benchmarks.studies.rough_limit --out DIR [--soft-tcs 0.01,0.00316,0.001,0.0003
-        --event-tcs 0.01,0.00316,0.001,0.0003,0.0001 --viscous-tcs 0.01,0.00316,0.001 --alphas 2,3
+        --event-tcs 0.01,0.00316,0.001,0.0003,0.0001 --viscous-tcs 0.01,0.00316,0.001 --moreau-tcs 0.001,0.0001
+        --alphas 2,3
         --seeds 0-2 --workers 2 --figure PNG]
     python -m benchmarks.studies.rough_limit --out DIR --report-only   (the table and figure of what has finished)
 
@@ -13,7 +14,9 @@ run four ways (docs/event-engine.md, "Rough disks: soft against hard as t_c fall
 - ``event``: rough hard disks with the same μ, ε and rotation, β0 derived from the soft tangential spring;
 - ``event, TC alone``: the same hard disks without the resting rule (``event_resting = false``): the rule
   holds resting grains whatever Coulomb friction could hold (``benchmarks.studies.resting_statics``);
-- ``soft, viscous walls``: the soft engine with the paper's unbounded viscous side walls (μ_w = ∞), α = 2 only.
+- ``soft, viscous walls``: the soft engine with the paper's unbounded viscous side walls (μ_w = ∞), α = 2 only;
+- ``rigid (contact dynamics)``: the moreau engine, rigid disks with the same ε, μ, β0 and rotation, every contact
+  solved at once (docs/moreau-engine.md); its t_c enters only σ and its soft preparation.
 
 Each is a sweep over contact_time × alpha × seeds in ``DIR/<name>/`` (``sweep.nc``), the runs shared in
 ``DIR/runs`` (resumable: a finished run is never redone, an interrupted one resumes from its checkpoint). Runs at
@@ -41,6 +44,7 @@ ENGINES = {
     "event": {"engine": "event"},
     "event, TC alone": {"engine": "event", "event_resting": False},
     "soft, viscous walls": {"dt_fraction": 200.0, "wall_friction": float("inf")},
+    "rigid (contact dynamics)": {"engine": "moreau"},
 }
 OBS = ("J2_u", "roll", "h_cm", "v0", "sigma")
 FIRST_BELOW = 0.001  # runs at t_c >= this go first
@@ -54,10 +58,10 @@ def specs(a) -> dict:
     from vibrobed.study.sweep import SweepSpec
 
     tcs = {"soft": _floats(a.soft_tcs), "event": _floats(a.event_tcs), "event, TC alone": _floats(a.tc_alone_tcs),
-           "soft, viscous walls": _floats(a.viscous_tcs)}
+           "soft, viscous walls": _floats(a.viscous_tcs), "rigid (contact dynamics)": _floats(a.moreau_tcs)}
     alphas = {n: _floats(a.alphas) for n in tcs} | {"soft, viscous walls": [2.0]}
     base = {**PAPER, "periods": a.periods, "transient": a.transient}
-    return {name: SweepSpec(name.replace(", ", "-").replace(" ", "-"), {**base, **extra},
+    return {name: SweepSpec(name.replace(", ", "-").replace(" (contact dynamics)", "").replace(" ", "-"), {**base, **extra},
                             {"contact_time": tcs[name], "alpha": alphas[name]}, _seeds(a.seeds))
             for name, extra in ENGINES.items() if tcs[name]}
 
@@ -140,7 +144,8 @@ def figure(path: str, ds: dict, transient: int, periods: int) -> None:
                              constrained_layout=True)
     style = {"soft": ("C0", "o", "soft, $\\mu_w$ = 0.5"), "event": ("C1", "s", "event (rough hard disks)"),
              "event, TC alone": ("C3", "D", "event, no resting rule"),
-             "soft, viscous walls": ("C2", "^", "soft, viscous walls ($\\mu_w = \\infty$)")}
+             "soft, viscous walls": ("C2", "^", "soft, viscous walls ($\\mu_w = \\infty$)"),
+             "rigid (contact dynamics)": ("C4", "v", "rigid, contact dynamics")}
     for i, al in enumerate(alphas):
         for j, k in enumerate(OBS):
             ax = axes[i, j]
@@ -179,6 +184,8 @@ def main(argv=None) -> None:
     p.add_argument("--tc-alone-tcs", default="0.01,0.00316,0.001,0.0003,0.0001",
                    help="the event engine without its resting rule (event_resting = false)")
     p.add_argument("--viscous-tcs", default="0.01,0.00316,0.001", help="the soft bed with viscous walls (α = 2)")
+    p.add_argument("--moreau-tcs", default="0.001,0.0001",
+                   help="rigid disks by contact dynamics (engine moreau; t_c enters only σ and the soft preparation)")
     p.add_argument("--alphas", default="2,3")
     p.add_argument("--seeds", default="0-2")
     p.add_argument("--workers", type=int, default=2)

@@ -167,3 +167,24 @@ def test_a_run_resumed_from_its_checkpoint_ends_bit_identically(tmp_path):
     assert a == b and np.array_equal(whole.sim.positions, resumed.sim.positions)
     assert np.array_equal(whole.sim.angular_velocities, resumed.sim.angular_velocities)
     assert math.isfinite(a["h_cm"]) and a["h_cm"] > a["h_cm0"]  # it was shaken (α = 2 lifts the bed)
+
+
+def test_the_impulses_never_raise_the_kinetic_energy():
+    """A dense gas of rough disks (ε = 0.9, μ = 0.5, rotation) without gravity in a closed box: the energy changes only
+    at contacts, and every step's impulses must lower it or keep it. Newton's law at simultaneous impacts alone can
+    raise it (it did, in shaken beds); the engine then solves that step's impacts plastic."""
+    rng = np.random.default_rng(4)
+    gap = 2.001  # a hexagonal packing 0.001 mm apart: many contacts meet at once
+    xs, zs = np.meshgrid(np.arange(1.001, 25.0, gap), np.arange(1.001, 16.0, gap * math.sqrt(3.0) / 2.0))
+    xs = xs + (np.arange(xs.shape[0])[:, None] % 2) * gap / 2.0
+    pos = np.column_stack([xs.ravel(), zs.ravel()])
+    pos = pos[pos[:, 0] < 25.0 - 1e-3]
+    s = MoreauSimulation(pos, rng.normal(0.0, 1.0, pos.shape), rules=rough(eps=0.9, mu=0.5, b=0.7), container=BOX,
+                         dt=2e-3, gravity=0.0, rotation=True)
+    e = s.kinetic_energy() + s.rotational_energy()
+    for _ in range(1500):
+        s.advance(1)
+        e1 = s.kinetic_energy() + s.rotational_energy()
+        assert e1 <= e * (1.0 + 1e-12)
+        e = e1
+    assert s.impacts > 500 and s.plastic_steps >= 1  # it collided, and Newton's law would have made energy once

@@ -6,12 +6,15 @@ a(t) = −g + A0 ω² sin ω t; docs/moreau-engine.md):
 1. the midpoint q_m = q + (h/2) v⁻; the contacts are the pairs and walls whose gap at q_m is ≤ 0;
 2. each contact's targets from the velocities v⁻ at the step's start: an impact (approach u_n⁻ < −v_rest)
    leaves with u_n⁺ = −ε u_n⁻ and, where it sticks, u_t⁺ = −b u_t⁻ (b: β0 of a Coulomb partner, minus the
-   viscous factor of a partner without μ); a slower contact lasts: u_n⁺ = 0, u_t⁺ = 0;
+   viscous factor of a partner without μ); a slower contact lasts: u_n⁺ = 0, u_t⁺ = 0; a contact that pressed
+   the step before is a lasting one too;
 3. the free velocities v⁻ + h a(t + h/2), then the impulses (p_n, p_t) of every contact at once, by
    Gauss–Seidel sweeps over the contacts (each contact's local problem is solved exactly: for disks the
    normal and tangential parts of its Delassus matrix are uncoupled), warm-started from the last step's:
    p_n ≥ 0 with u_n⁺ ≥ target (complementary), |p_t| ≤ μ p_n with the slip's target where it sticks;
-4. q⁺ = q_m + (h/2) v⁺.
+4. where the impulses raised the kinetic energy above the free velocities' (Newton's law at simultaneous impacts
+   can), the step's impacts are solved again plastic (ε = 0, b = 0);
+5. q⁺ = q_m + (h/2) v⁺.
 
 A contact's normal n points from its partner to grain i (a wall is the partner), t = (−n_z, n_x); the grain
 takes P = p_n n + p_t t at its contact point, the partner −P. With the slip u_t = (v_i − v_j)·t − ω_i R_i − ω_j R_j
@@ -35,10 +38,10 @@ STANDARD_STENCIL = ((0, 0), (1, 0), (-1, 1), (0, 1), (1, 1))
 N_PARAMS = 19
 # the report vector (int64): status, steps done, impacts, Gauss–Seidel sweeps, steps not converged, the grain and
 # partner of an error, contacts at the end
-(R_STATUS, R_STEPS, R_IMPACTS, R_SWEEPS, R_UNCONVERGED, R_GRAIN, R_OTHER, R_CONTACTS, R_WALLS) = range(9)
-N_REPORT = 9
+(R_STATUS, R_STEPS, R_IMPACTS, R_SWEEPS, R_UNCONVERGED, R_GRAIN, R_OTHER, R_CONTACTS, R_WALLS, R_PLASTIC,
+ R_PLASTIC_IMPACTS) = range(11)
+N_REPORT = 11
 OK, TOO_MANY_CONTACTS, OVERLAP, NOT_FINITE = 0, 201, 202, 203  # disjoint from the other engines' codes
-CORRECTION = 0.2  # a lasting contact's overlap g < 0 opens at −0.2 g/h, at most v_rest/2 (no bounce from it)
 
 
 @njit(cache=True)
@@ -196,6 +199,17 @@ def gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi,
 
 
 @njit(cache=True)
+def _energy(v, w, invm, invi):
+    """Kinetic energy, translation and rotation (1/I = 0: none)."""
+    e = 0.0
+    for i in range(v.shape[0]):
+        e += (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]) / invm[i]
+        if invi[i] > 0.0:
+            e += w[i] * w[i] / invi[i]
+    return 0.5 * e
+
+
+@njit(cache=True)
 def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, keep_pn, keep_pt, n_keep, report):
     """Advance ``n_steps`` Moreau–Jean steps from step ``step0`` (t = step·h), adding one sample per step to ``obs``
     ([samples, Σ⟨z⟩, Σ⟨v²⟩, Σ|v_cm|²]). ``keep_*``: the last step's contacts (sorted keys, impulses) in and out,
@@ -215,6 +229,11 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
     pn = np.empty(cap)
     pt = np.empty(cap)
     keys = np.empty(cap, np.int64)
+    impact = np.zeros(cap, np.bool_)
+    pn0 = np.empty(cap)
+    pt0 = np.empty(cap)
+    v0 = np.empty_like(v)
+    w0 = np.empty_like(w)
     xm = np.empty_like(x)
     for r in range(N_REPORT):
         report[r] = 0
@@ -236,6 +255,7 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
                     report[R_GRAIN], report[R_OTHER] = ci[c], cj[c]
             return
         m = 0
+        n_impacts = 0
         for c in range(k):  # the targets, from the velocities at the step's start; keep the contacts that act
             un, ut = _relative(c, ci, cj, cnx, cnz, v, w, rad)
             if cg[c] > 0.0 and un < -par[P_VREST]:
@@ -255,22 +275,45 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
                     p_n, p_t = keep_pn[q], keep_pt[q]
             ci[m], cj[m], cnx[m], cnz[m], cg[m], mu[m] = ci[c], j, cnx[c], cnz[c], cg[c], mc
             keys[m], pn[m], pt[m] = key, p_n, p_t
+            impact[m] = False
             if cg[c] > 0.0:  # a slow approach to a gap: it may close the gap by the step's end, not more
                 tn[m] = -2.0 * cg[c] / h
                 tt[m] = 0.0
             elif un < -par[P_VREST] and p_n == 0.0:  # an impact: a contact that did not press the last step
                 tn[m] = -eps * un
                 tt[m] = -b * ut
-                report[R_IMPACTS] += 1
+                impact[m] = True
+                n_impacts += 1
             else:
-                # a lasting contact; an overlap (an impact's h u/2, the solve's tolerance) opens, slower than v_rest/2
-                tn[m] = min(-CORRECTION * cg[c] / h, 0.5 * par[P_VREST]) if cg[c] < 0.0 else 0.0
+                # a lasting contact keeps its overlap (an impact's h u/2 at most): a target that opened it would be
+                # infeasible for a row jammed between the walls (13 d0 in a box 13 d0 wide), and the solve would diverge
+                tn[m] = 0.0
                 tt[m] = 0.0
             m += 1
         k = m
         for i in range(n):
             v[i, 1] += h * acc
+        if n_impacts:  # keep the free state: the solve may have to be redone
+            v0[:, :] = v
+            w0[:] = w
+            pn0[:k] = pn[:k]
+            pt0[:k] = pt[:k]
         sweeps = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps)
+        if n_impacts and _energy(v, w, invm, invi) > _energy(v0, w0, invm, invi) * (1.0 + 1e-12):
+            # Newton's law at simultaneous impacts made energy (it can, where their normals are coupled): this step's
+            # impacts are solved plastic (ε = 0, b = 0), which dissipates
+            v[:, :] = v0
+            w[:] = w0
+            for c in range(k):
+                pn[c], pt[c] = pn0[c], pt0[c]
+                if impact[c]:
+                    tn[c], tt[c] = 0.0, 0.0
+            more = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps)
+            sweeps = (abs(sweeps) + abs(more)) * (1 if more > 0 else -1)
+            report[R_PLASTIC] += 1
+            report[R_PLASTIC_IMPACTS] += n_impacts
+        else:
+            report[R_IMPACTS] += n_impacts
         if sweeps < 0:
             report[R_UNCONVERGED] += 1
             sweeps = -sweeps

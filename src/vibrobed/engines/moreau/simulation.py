@@ -120,7 +120,7 @@ class MoreauSimulation(TimeAverages):
         self.keep_pt = np.zeros(cap)
         self.n_keep = np.zeros(1, np.int64)
         self.obs = np.zeros(4)
-        self.totals = np.zeros(4, np.int64)  # steps, impacts, Gauss–Seidel sweeps, steps not converged
+        self.totals = np.zeros(6, np.int64)  # steps, impacts, sweeps, steps not converged, plastic steps, their impacts
         self._report = np.zeros(K.N_REPORT, np.int64)
         self.par = np.zeros(K.N_PARAMS)
         self._params()
@@ -167,7 +167,8 @@ class MoreauSimulation(TimeAverages):
         rep = self._report
         K.run_steps(self.x, self.v, self.w, self.radii, self.invm, self.invi, self.par, self.step, int(n_steps),
                     self.obs, self.keep_keys, self.keep_pn, self.keep_pt, self.n_keep, rep)
-        self.totals += (rep[K.R_STEPS], rep[K.R_IMPACTS], rep[K.R_SWEEPS], rep[K.R_UNCONVERGED])
+        self.totals += (rep[K.R_STEPS], rep[K.R_IMPACTS], rep[K.R_SWEEPS], rep[K.R_UNCONVERGED], rep[K.R_PLASTIC],
+                        rep[K.R_PLASTIC_IMPACTS])
         self.step += int(rep[K.R_STEPS])
         if rep[K.R_STATUS]:
             code = int(rep[K.R_STATUS])
@@ -218,13 +219,23 @@ class MoreauSimulation(TimeAverages):
 
     @property
     def impacts(self) -> int:
-        """Contacts that began a step approaching faster than the lasting contacts' speed (restitution applied)."""
+        """Contacts that began a step approaching faster than the lasting contacts' speed, solved with restitution."""
         return int(self.totals[1])
+
+    @property
+    def plastic_impacts(self) -> int:
+        """Impacts solved plastic (in :attr:`plastic_steps`)."""
+        return int(self.totals[5])
 
     @property
     def sweeps_per_step(self) -> float:
         """Mean Gauss–Seidel sweeps a step."""
         return float(self.totals[2]) / self.totals[0] if self.totals[0] else math.nan
+
+    @property
+    def plastic_steps(self) -> int:
+        """Steps whose impacts were solved plastic, because Newton's law at them made energy."""
+        return int(self.totals[4])
 
     @property
     def unconverged_steps(self) -> int:
