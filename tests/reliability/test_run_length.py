@@ -193,3 +193,16 @@ def test_a_stored_config_without_max_steps_reads_back(tmp_path):
     (tmp_path / "c.json").write_text(json.dumps(d))
     back = vibrobed.from_mapping(json.loads((tmp_path / "c.json").read_text()))
     assert back == c and back.max_steps == 10**10
+
+
+@pytest.mark.parametrize("engine, extra", [("event", {}), ("moreau", {"friction_coefficient": 0.5})])
+def test_an_engine_with_its_own_steps_says_which_steps_are_the_soft_preparations(engine, extra):
+    """Only the soft preparation steps by t_c/dt_fraction (at the preparation's contact time); the shaking counts the
+    engine's own steps."""
+    c = RunConfig(engine=engine, contact_time=0.001, max_steps=10**12, **extra)
+    b = step_budget(c)
+    with pytest.raises(ConfigError) as info:
+        c.replace(max_steps=1000)
+    msg = str(info.value)
+    assert f"preparation at most {b['preparation']:.3g}, of the soft step t_c/dt_fraction = 0.0002 cs at t_c = 0.01 cs" in msg
+    assert f"steps of the {engine} engine" in msg and "steps of dt = " not in msg

@@ -107,9 +107,15 @@ def _budget(c) -> dict[str, float]:
 
 
 def _budget_parts(c, b) -> str:
-    return (f"{_count(b['log_total'])} steps of dt = t_c/dt_fraction = {_count(_log_dt(c))} cs (preparation at most "
-            f"{_count(b['log_prep'])}, shaking {_count(b['log_shake'])} = {_count(b['log_shake'] - b['log_spp'])} "
-            f"periods of {_count(b['log_spp'])} steps)")
+    shaking = (f"shaking {_count(b['log_shake'])} = {_count(b['log_shake'] - b['log_spp'])} periods of "
+               f"{_count(b['log_spp'])} steps")
+    if engine_kind(c.engine).TIME_STEPPED:
+        return (f"{_count(b['log_total'])} steps of dt = t_c/dt_fraction = {_count(_log_dt(c))} cs (preparation at most "
+                f"{_count(b['log_prep'])}, {shaking})")
+    # an engine with its own steps: only a soft preparation steps by t_c/dt_fraction, at its own contact time
+    return (f"{_count(b['log_total'])} steps (preparation at most {_count(b['log_prep'])}, of the soft step "
+            f"t_c/dt_fraction = {_count(_log_dt(c))} cs at t_c = {prepare_contact_time(c):g} cs; {shaking} of the "
+            f"{c.engine} engine)")
 
 
 def prepare_contact_time(c) -> float:

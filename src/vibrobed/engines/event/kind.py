@@ -80,7 +80,8 @@ def warnings(config) -> list[str]:
     if config.event_resting and config.friction_coefficient is not None:
         return [f"event_resting with friction_coefficient = {config.friction_coefficient:g}: the resting rule holds "
                 f"resting grains fixed whatever friction could hold (a quarter to three quarters of them where "
-                f"mu = 0.5 cannot, docs/event-engine.md); --no-resting (event_resting = false) runs the TC model alone"]
+                f"mu = 0.5 cannot, docs/event-engine.md); --no-resting (event_resting = false) runs the TC model alone, "
+                 f"--engine moreau holds them by friction (contact dynamics)"]
     return []
 
 
