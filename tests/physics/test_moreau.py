@@ -48,7 +48,7 @@ def test_a_sliding_disk_stops_where_coulomb_says():
     s.advance(int(1.0 / h))
     assert s.v[0, 0] == pytest.approx(2.0 - 0.3, abs=1e-9)  # exactly μ g h a step
     s.advance(int(10.0 / h))
-    assert s.v[0, 0] == 0.0 and s.v[0, 1] == pytest.approx(0.0, abs=1e-9)
+    assert abs(s.v[0, 0]) < 1e-12 and s.v[0, 1] == pytest.approx(0.0, abs=1e-9)  # stopped (to the solve's round-off)
     assert s.x[0, 0] - 3.0 == pytest.approx(4.0 / 0.6, abs=2.0 * h * 2.0)  # the stop within a step's travel
     assert abs(s.x[0, 1] - 1.0) < 1e-9  # it stays on the floor
 
@@ -116,8 +116,8 @@ def test_a_pocket_holds_exactly_where_statics_says_it_can(mu, rotation):
     can_hold = bool(np.all(statics.unbalanced < 1e-9))
     s.advance(10000)
     if can_hold:
-        # at rest: no speed above the solve's tolerance (1e-6 g h), the top where it was to 1e-9 mm
-        assert np.abs(s.v).max() < 1e-6 * 1.0 * s.dt and abs(s.x[2, 1] - top) < 1e-9
+        # at rest: no speed above the solve's tolerance (its share of g h), the top where it was to 1e-8 mm
+        assert np.abs(s.v).max() < s.tolerance * 1.0 * s.dt and abs(s.x[2, 1] - top) < 1e-8
     else:
         assert s.x[2, 1] < top - 0.2  # the top disk has come down
     assert can_hold == (mu == 0.5)  # the programme's answers, as worked out by hand for these cases

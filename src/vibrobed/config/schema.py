@@ -110,7 +110,7 @@ class RunConfig:
                                  lo=0.0, hi=0.01)
     moreau_steps_per_period: int = _f(1000, "moreau engine: Moreau-Jean steps per vibration period (rounded up to a "
                                             "multiple of the samplings)", lo=20, hi=10**8)
-    moreau_tolerance: float = _f(1e-6, "moreau engine: a step's Gauss-Seidel solve ends when no impulse changes by more "
+    moreau_tolerance: float = _f(1e-4, "moreau engine: a step's Gauss-Seidel solve ends when no impulse changes by more "
                                        "than this x m0 (g + A0 omega^2) h in a sweep", lo=0.0, lo_open=True, hi=1.0)
     moreau_sweeps: int = _f(2000, "moreau engine: at most this many Gauss-Seidel sweeps a step (more: counted, not "
                                   "refused)", lo=1, hi=10**7)

@@ -34,8 +34,9 @@ STANDARD_STENCIL = ((0, 0), (1, 0), (-1, 1), (0, 1), (1, 1))
 
 # the parameter vector (float64) the loop takes
 (P_H, P_WIDTH, P_GRAV, P_AMP, P_OMEGA, P_VREST, P_TOL, P_ITER, P_OVERLAP, P_CELL,
- P_EPS_PAIR, P_EPS_BOTTOM, P_EPS_SIDE, P_MU_PAIR, P_MU_BOTTOM, P_MU_SIDE, P_B_PAIR, P_B_BOTTOM, P_B_SIDE) = range(19)
-N_PARAMS = 19
+ P_EPS_PAIR, P_EPS_BOTTOM, P_EPS_SIDE, P_MU_PAIR, P_MU_BOTTOM, P_MU_SIDE, P_B_PAIR, P_B_BOTTOM, P_B_SIDE,
+ P_RELAX) = range(20)
+N_PARAMS = 20
 # the report vector (int64): status, steps done, impacts, Gauss–Seidel sweeps, steps not converged, the grain and
 # partner of an error, contacts at the end
 (R_STATUS, R_STEPS, R_IMPACTS, R_SWEEPS, R_UNCONVERGED, R_GRAIN, R_OTHER, R_CONTACTS, R_WALLS, R_PLASTIC,
@@ -147,7 +148,7 @@ def _apply(c, pn, pt, ci, cj, cnx, cnz, v, w, rad, invm, invi):
 
 
 @njit(cache=True)
-def gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, tol, max_sweeps):
+def gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, tol, max_sweeps, relax=1.0):
     """Solve the k contacts' impulses (pn, pt: the warm start in, the solution out) for the targets tn, tt; ``v``,
     ``w`` are the free velocities in and v⁺ out. A sweep that found no contact's conditions violated by more than
     ``tol`` [mm/cs] ends the solve (u_n = target where p_n > 0, u_n ≥ target where not; the target slip where
@@ -179,8 +180,8 @@ def gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi,
             else:
                 r = tn[c] - un
             residual = max(residual, r)
-            n_new = max(0.0, pn[c] + (tn[c] - un) * wn[c])
-            t_new = pt[c] + (tt[c] - ut) * wt[c]
+            n_new = max(0.0, pn[c] + relax * (tn[c] - un) * wn[c])
+            t_new = pt[c] + relax * (tt[c] - ut) * wt[c]
             if n_new == 0.0:  # no normal impulse, no friction (and inf · 0 is no cap)
                 t_new = 0.0
             elif mu[c] < math.inf:
@@ -298,7 +299,8 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
             w0[:] = w
             pn0[:k] = pn[:k]
             pt0[:k] = pt[:k]
-        sweeps = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps)
+        sweeps = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps,
+                              par[P_RELAX])
         if n_impacts and _energy(v, w, invm, invi) > _energy(v0, w0, invm, invi) * (1.0 + 1e-12):
             # Newton's law at simultaneous impacts made energy (it can, where their normals are coupled): this step's
             # impacts are solved plastic (ε = 0, b = 0), which dissipates
@@ -308,7 +310,8 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
                 pn[c], pt[c] = pn0[c], pt0[c]
                 if impact[c]:
                     tn[c], tt[c] = 0.0, 0.0
-            more = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps)
+            more = gauss_seidel(k, ci, cj, cnx, cnz, tn, tt, mu, pn, pt, v, w, rad, invm, invi, par[P_TOL], max_sweeps,
+                               par[P_RELAX])
             sweeps = (abs(sweeps) + abs(more)) * (1 if more > 0 else -1)
             report[R_PLASTIC] += 1
             report[R_PLASTIC_IMPACTS] += n_impacts
