@@ -24,6 +24,14 @@ def _safe_step(f, fp, m):
     return 2.0 * fpos / (-fp + math.sqrt(fp * fp + 2.0 * m * fpos))
 
 
+@njit(cache=True, inline="always")
+def _step_level(f, ftol, dip):
+    """The level the safe step keeps the search above: f itself, or, in contact within the tolerance but not
+    approaching (a grain left on the level at the lift-off, or sliding along a resting one), min(f, 0) − dip below
+    it, so that the step grows geometrically instead of crawling at the floor."""
+    return f if f > ftol else max(f, 0.0) + dip
+
+
 @njit(cache=True)
 def first_root(st, i, t_start, level, sgn, t_max, p):
     """First time t in (t_start, t_max] at which sgn·(z_i(t) − level) reaches 0 from above.
@@ -60,9 +68,7 @@ def first_root(st, i, t_start, level, sgn, t_max, p):
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
             return a, 0
-        # in contact within the tolerance but not approaching (a grain left on the level at the lift-off, or
-        # sliding along a resting one): the step keeps f above min(f, 0) − dip, and grows geometrically
-        fs = f if f > ftol else max(f, 0.0) + dip
+        fs = _step_level(f, ftol, dip)
         h = _safe_step(fs, fp, mm)
         # f'' = sgn a(t) ≥ sgn a(a) − A0 ω³ h over a trial step h (4× the last), and ≥ −M always
         h_try = 4.0 * h_last
@@ -147,9 +153,7 @@ def pair_root(st, i, xj, zj, t_start, t_max, p):
     for _ in range(MAX_ROOT_ITER):
         if f <= ftol and fp < -vtol:
             return a, 0
-        # in contact within the tolerance but not approaching (a grain left on the level at the lift-off, or
-        # sliding along a resting one): the step keeps f above min(f, 0) − dip, and grows geometrically
-        fs = f if f > ftol else max(f, 0.0) + dip
+        fs = _step_level(f, ftol, dip)
         h = _safe_step(fs, fp, mm)
         h_try = 4.0 * h_last
         if h_try > h:
