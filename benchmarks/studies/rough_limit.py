@@ -145,7 +145,7 @@ def figure(path: str, ds: dict, transient: int, periods: int) -> None:
     style = {"soft": ("C0", "o", "soft, $\\mu_w$ = 0.5"), "event": ("C1", "s", "event (rough hard disks)"),
              "event, TC alone": ("C3", "D", "event, no resting rule"),
              "soft, viscous walls": ("C2", "^", "soft, viscous walls ($\\mu_w = \\infty$)"),
-             "rigid (contact dynamics)": ("C4", "v", "rigid, contact dynamics")}
+             "rigid (contact dynamics)": ("C4", "v", "rigid, contact dynamics (no $t_c$; band: mean ± s.e.)")}
     for i, al in enumerate(alphas):
         for j, k in enumerate(OBS):
             ax = axes[i, j]
@@ -160,6 +160,12 @@ def figure(path: str, ds: dict, transient: int, periods: int) -> None:
                     s = np.where(np.abs(m) > 0, s / (2 * np.sqrt(np.abs(m))), s)
                     m = np.sign(m) * np.sqrt(np.abs(m))
                 col, mk, lab = style[n]
+                if n == "rigid (contact dynamics)" and k != "sigma" and np.isfinite(m).any():
+                    # no t_c in the rigid bed's dynamics (only in σ): its value is a band across the axis
+                    mi, si = float(np.nanmean(m)), float(np.nanmean(s))
+                    ax.axhspan(mi - si, mi + si, color=col, alpha=0.2, lw=0)
+                    ax.axhline(mi, color=col, ls="--", lw=1, label=lab if (i, j) == (0, 0) else None)
+                    continue
                 ax.errorbar(tc, m, yerr=s, color=col, marker=mk, ms=4, capsize=2, lw=1,
                             label=lab if (i, j) == (0, 0) else None)
             ax.set_xscale("log")

@@ -24,7 +24,7 @@ LATER_DEFAULTS = {
     "event_preparation": "soft",
     "event_core_slack": 1e-4, "event_resting": True, "wall_tangential_factor": None,
     "event_tc_time": None, "flux_blocks": 9, "field_phases": 0, "wall_friction": None, "bottom_friction": None,
-    "moreau_steps_per_period": 1000, "moreau_tolerance": 1e-4, "moreau_sweeps": 2000, "moreau_prepare_contact_time": 0.01,
+    "moreau_steps_per_period": 2000, "moreau_tolerance": 1e-4, "moreau_sweeps": 2000, "moreau_prepare_contact_time": 0.01,
 }
 
 

@@ -108,7 +108,7 @@ class RunConfig:
     event_core_slack: float = _f(1e-4, "event engine: the hard disks' diameter is d0 (1 - this); a box L = 13 d0 holds a "
                                        "row of 13 disks of d0 only with zero slack (an infinitely fast Newton's cradle)",
                                  lo=0.0, hi=0.01)
-    moreau_steps_per_period: int = _f(1000, "moreau engine: Moreau-Jean steps per vibration period (rounded up to a "
+    moreau_steps_per_period: int = _f(2000, "moreau engine: Moreau-Jean steps per vibration period (rounded up to a "
                                             "multiple of the samplings)", lo=20, hi=10**8)
     moreau_tolerance: float = _f(1e-4, "moreau engine: a step's Gauss-Seidel solve ends when no impulse changes by more "
                                        "than this x m0 (g + A0 omega^2) h in a sweep", lo=0.0, lo_open=True, hi=1.0)
