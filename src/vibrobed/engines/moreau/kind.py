@@ -16,9 +16,9 @@ DESCRIPTION = "rigid disks, contact dynamics (Moreau-Jean steps, Coulomb frictio
 SETTINGS = ("moreau_steps_per_period", "moreau_tolerance", "moreau_sweeps", "moreau_prepare_contact_time")
 ALWAYS_KEYED: tuple[str, ...] = ()
 TIME_STEPPED = False  # its step is T / moreau_steps_per_period, not t_c / dt_fraction
-# Rough wall time of one step per grain (benchmarks/speed/bench_moreau.py): 3e-7 s at N = 100, α = 2, 1000 steps
-# a period
-SECONDS_PER_STEP_GRAIN = 3e-7
+# Rough wall time of one step per grain: 0.53 s a period at 1000 steps and 1.55 s at 2000, N = 100, α = 2, μ = 0.5 with
+# rotation (benchmarks/results/moreau/step.txt, 2 cores shared): 5e-6 to 8e-6 s; 90 Gauss–Seidel sweeps a step
+SECONDS_PER_STEP_GRAIN = 6e-6
 
 
 def check(config) -> str | None:
@@ -94,7 +94,8 @@ def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_
 
 
 def budget_extras(config, seconds: float) -> dict:
-    return {}
+    """The estimate of the wall time, with the shaking at this engine's cost (:func:`log_seconds`)."""
+    return {"seconds": seconds}
 
 
 def impact_rules(config):
