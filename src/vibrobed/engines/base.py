@@ -2,8 +2,9 @@
 
 An engine advances a bed of grains in the container frame of a (possibly shaken) box:
 the soft engine (:mod:`vibrobed.engines.soft`) by time steps of a spring–dashpot model,
-the event engine (:mod:`vibrobed.engines.event`) collision by collision. The runner
-(:mod:`vibrobed.runner.protocol`) drives either through :class:`Engine` alone and never asks
+the event engine (:mod:`vibrobed.engines.event`) collision by collision, the moreau engine
+(:mod:`vibrobed.engines.moreau`) by steps of contact dynamics. The runner
+(:mod:`vibrobed.runner.protocol`) drives any through :class:`Engine` alone and never asks
 which one it holds; an engine's own settings, preparation, state and errors stay in its
 package, described to the rest of vibrobed by an :class:`EngineKind` (its ``kind.py``) that
 :func:`vibrobed.engines.registry.engine_kind` finds by name.
@@ -52,6 +53,28 @@ class TimeAverages:
         return {"h_cm": self.obs[1] / n, "v2": self.obs[2] / n, "vcm2": self.obs[3] / n, "steps": int(n)}
 
 
+class StepClock:
+    """The clock every engine keeps: ``step`` steps of ``dt`` since the vibration started, in ``container``."""
+
+    step: int
+    dt: float
+
+    @property
+    def time(self) -> float:
+        """Time since the vibration started [cs]."""
+        return self.step * self.dt
+
+    def advance_to(self, time: float) -> ChunkStats:
+        """Advance to the step nearest ``time`` [cs] (never backwards)."""
+        return self.advance(int(round(time / self.dt)) - self.step)
+
+    def lab_positions(self) -> np.ndarray:
+        """(N, 2) positions in the lab frame [mm] (z + z0(t))."""
+        p = self.positions
+        p[:, 1] += self.container.z0(self.time)
+        return p
+
+
 class EngineError(RuntimeError):
     """An engine could not go on. ``code`` is a member of the engine's own error enum (their values are
     disjoint across engines), ``time`` [cs] when it stopped, ``grain`` and ``other`` (−1: none) who."""
@@ -64,7 +87,7 @@ class EngineError(RuntimeError):
 
 @runtime_checkable
 class Engine(Protocol):
-    """What the runner, the preparation and the tools use of an engine (both engines implement it).
+    """What the runner, the preparation and the tools use of an engine (every engine implements it).
 
     Positions are in the container frame [mm] (x from the left wall, z from the bottom),
     velocities relative to the box [mm/cs]. ``advance(n)`` moves the clock by ``n`` steps of

@@ -29,7 +29,7 @@ import numpy as np
 
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
+from vibrobed.engines.base import ChunkStats, EngineError, StepClock, TimeAverages
 from vibrobed.engines.event import kernels as ev
 from vibrobed.engines.event.clock import reduced_phase
 from vibrobed.engines.event.kernels.layout import (
@@ -154,7 +154,7 @@ def sticking_restitutions(p: ContactParameters, tangential_stiffness_ratio: floa
             sticking_restitution(k_t, p.side_tangential_factor * d_t, 1.0 / 3.0, p.side_wall_contact()[0]))
 
 
-class EventSimulation(TimeAverages):
+class EventSimulation(StepClock, TimeAverages):
     """Hard disks in a (possibly shaken) box, advanced event by event.
 
     Parameters
@@ -338,14 +338,7 @@ class EventSimulation(TimeAverages):
                          f"t = {t:.9g} cs: {who} {ev.ERROR_TEXT.get(code, code)}; its centre is at x = {x:.6g}, "
                          f"z = {z:.6g} mm")
 
-    def advance_to(self, time: float) -> ChunkStats:
-        return self.advance(int(round(time / self.dt)) - self.step)
-
     # -- state ------------------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        return self.step * self.dt
-
     @property
     def positions(self) -> np.ndarray:
         """(N, 2) positions [mm], container frame (every grain's record is at the clock time)."""
@@ -359,11 +352,6 @@ class EventSimulation(TimeAverages):
     def angular_velocities(self) -> np.ndarray:
         """(N,) spins [1/cs] (rough disks with rotation; zeros otherwise)."""
         return self.st[:, ST_W].copy()
-
-    def lab_positions(self) -> np.ndarray:
-        p = self.positions
-        p[:, 1] += self.container.z0(self.time)
-        return p
 
     def kinetic_energy(self) -> float:
         v = self.st[:, 2:4]

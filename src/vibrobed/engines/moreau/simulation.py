@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vibrobed.container import Container
-from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
+from vibrobed.engines.base import ChunkStats, EngineError, StepClock, TimeAverages
 from vibrobed.engines.moreau import kernels as K
 
 # a contact slower than this many steps' worth of the largest acceleration (g + A0 ω²) is a lasting one
@@ -70,7 +70,7 @@ ERROR_TEXT = {K.TOO_MANY_CONTACTS: "more contacts than 5 per grain", K.OVERLAP: 
 WALL_NAME = {K.BOTTOM: "the bottom", K.LEFT: "the left wall", K.RIGHT: "the right wall"}
 
 
-class MoreauSimulation(TimeAverages):
+class MoreauSimulation(StepClock, TimeAverages):
     """Rigid disks in a (possibly shaken) box, advanced by Moreau–Jean steps of ``dt``.
 
     Parameters
@@ -183,14 +183,7 @@ class MoreauSimulation(TimeAverages):
         self.last = ChunkStats(int(rep[K.R_CONTACTS]), int(rep[K.R_WALLS]), 0)
         return self.last
 
-    def advance_to(self, time: float) -> ChunkStats:
-        return self.advance(int(round(time / self.dt)) - self.step)
-
     # -- state ---------------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        return self.step * self.dt
-
     @property
     def positions(self) -> np.ndarray:
         return self.x.copy()
@@ -202,11 +195,6 @@ class MoreauSimulation(TimeAverages):
     @property
     def angular_velocities(self) -> np.ndarray:
         return self.w.copy()
-
-    def lab_positions(self) -> np.ndarray:
-        p = self.positions
-        p[:, 1] += self.container.z0(self.time)
-        return p
 
     def kinetic_energy(self) -> float:
         return 0.5 * float(np.sum(self.masses[:, None] * self.v * self.v))

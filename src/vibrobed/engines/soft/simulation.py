@@ -20,7 +20,7 @@ import numpy as np
 from vibrobed.contact.model import ContactModel
 from vibrobed.contact.params import ContactParameters
 from vibrobed.container import Container
-from vibrobed.engines.base import ChunkStats, EngineError, TimeAverages
+from vibrobed.engines.base import ChunkStats, EngineError, StepClock, TimeAverages
 from vibrobed.engines.soft import kernels as engine
 
 INTEGRATORS = tuple(engine.INTEGRATORS)
@@ -44,7 +44,7 @@ class SimulationError(EngineError):
         super().__init__(msg)
 
 
-class Simulation(TimeAverages):
+class Simulation(StepClock, TimeAverages):
     """Disks in a box, integrated by Gear-5 (default) or velocity Verlet, with any contact model.
 
     Parameters
@@ -241,10 +241,6 @@ class Simulation(TimeAverages):
         self.last = ChunkStats(int(r["pair_contacts"]), int(r["wall_contacts"]), int(r["rebuilds"]))
         return self.last
 
-    def advance_to(self, time: float) -> ChunkStats:
-        """Advance to the step nearest ``time`` [cs] (never backwards)."""
-        return self.advance(int(round(time / self.dt)) - self.step)
-
     def _raise_on_error(self, step: int) -> None:
         r = self._report[0]
         code = int(r["status"])
@@ -255,11 +251,6 @@ class Simulation(TimeAverages):
         raise SimulationError(code, step, step * self.dt, grain, other, f"its centre is at x = {x:.6g}, z = {z:.6g} mm")
 
     # -- state --------------------------------------------------------------------
-    @property
-    def time(self) -> float:
-        """Time since the vibration started [cs]."""
-        return self.step * self.dt
-
     @property
     def positions(self) -> np.ndarray:
         """(N, 2) positions in the container frame [mm]."""
@@ -278,12 +269,6 @@ class Simulation(TimeAverages):
             return np.zeros(self.n)
         w = self.g[1, 2].copy()
         return w / self.dt if self.integrator == "gear5" else w
-
-    def lab_positions(self) -> np.ndarray:
-        """(N, 2) positions in the lab frame [mm] (z + z0(t))."""
-        p = self.positions
-        p[:, 1] += self.container.z0(self.time)
-        return p
 
     def kinetic_energy(self) -> float:
         """Translational kinetic energy in the container frame [m0 mm²/cs²] (per unit grain mass for equal grains)."""
