@@ -188,3 +188,15 @@ def test_the_impulses_never_raise_the_kinetic_energy():
         assert e1 <= e * (1.0 + 1e-12)
         e = e1
     assert s.impacts > 500 and s.plastic_steps >= 1  # it collided, and Newton's law would have made energy once
+
+
+def test_a_polydisperse_bed_runs_with_masses_by_area():
+    """w = 0.1: the engine takes the seeded diameters, masses ∝ d² and I = m d²/8, and shakes the bed."""
+    c = RunConfig(**{**SMALL, "diameter_spread": 0.1, "periods": 2, "transient": 0})
+    r = Runner(c)
+    r.prepare()
+    d = 2.0 * r.sim.radii
+    assert d.min() < 1.95 and d.max() > 2.05 and np.allclose(r.sim.masses, (d / 2.0) ** 2)
+    assert np.allclose(r.sim.invi, 8.0 / (r.sim.masses * d * d))
+    s = _finish(r)
+    assert math.isfinite(s["h_cm"]) and s["h_cm"] > s["h_cm0"]
