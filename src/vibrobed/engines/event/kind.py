@@ -40,7 +40,9 @@ def check(config) -> str | None:
         ("clip_normal", config.clip_normal, not config.clip_normal),
     ) if not ok]
     if not bad:
-        return _preparation_refusal(config)
+        from vibrobed.engines.soft.kind import preparation_refusal
+
+        return preparation_refusal(config, prepare_contact_time(config))
     name, v = bad[0]
     return (f"{name}: the event engine supports the linear law for equal, unclipped disks only (with the paper's "
             f"viscous or Coulomb friction), got {name} = {v!r}")
@@ -61,16 +63,6 @@ def rough_rules(config):
         return None
     b_pair, b_bottom, b_side = sticking_restitutions(contact_parameters(config), config.tangential_stiffness_ratio)
     return RoughRules(pair, bottom, side, b_pair, b_bottom, b_side, bool(config.rotation))
-
-
-def _preparation_refusal(config) -> str | None:
-    """The soft preparation's own stability and validity check, at its contact time."""
-    from types import SimpleNamespace
-
-    from vibrobed.engines.soft.stability import refusal
-
-    why = refusal(SimpleNamespace(**{**config.to_dict(), "contact_time": prepare_contact_time(config)}))
-    return None if why is None else f"the bed's soft preparation (t_c = {prepare_contact_time(config):g} cs): {why}"
 
 
 def warnings(config) -> list[str]:
@@ -149,7 +141,6 @@ def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progres
     hard: the event engine's own (:func:`hard_preparation`)."""
     import numpy as np
 
-    from vibrobed.config.budget import steps_per_period as run_steps_per_period
     from vibrobed.engines.base import Prepared
     from vibrobed.engines.event.preparation import hard_rest_state
     from vibrobed.engines.soft import kind as soft
@@ -157,8 +148,7 @@ def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progres
     if config.event_preparation == "hard":
         bed = hard_preparation(config, progress)
     else:
-        soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
-        bed = soft.prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
+        bed = soft.soft_bed(config, prepare_contact_time(config), shaken, prepared_dir, progress)
     core = config.diameter * (1.0 - config.event_core_slack)
     pos = hard_rest_state(bed.rest_positions, core, config.box_width, 0.5 * config.gravity * config.contact_time**2)
     engine = create(config, pos, shaken, dt)

@@ -33,7 +33,9 @@ def check(config) -> str | None:
         return (f"friction_coefficient: the moreau engine needs Coulomb friction at every partner; {', '.join(viscous)} "
                 f"keep the paper's viscous friction, which locks every lasting contact of rigid disks (set "
                 f"friction_coefficient, and wall_friction/bottom_friction finite; the event engine runs the viscous model)")
-    return _preparation_refusal(config)
+    from vibrobed.engines.soft.kind import preparation_refusal
+
+    return preparation_refusal(config, prepare_contact_time(config))
 
 
 def _viscous_partners(config) -> list[str]:
@@ -45,15 +47,6 @@ def _viscous_partners(config) -> list[str]:
     out += [] if m.side_coulomb[0] and math.isfinite(m.side_coulomb[1]) else ["the side walls"]
     out += [] if m.bottom_coulomb[0] and math.isfinite(m.bottom_coulomb[1]) else ["the bottom"]
     return out
-
-
-def _preparation_refusal(config) -> str | None:
-    from types import SimpleNamespace
-
-    from vibrobed.engines.soft.stability import refusal
-
-    why = refusal(SimpleNamespace(**{**config.to_dict(), "contact_time": prepare_contact_time(config)}))
-    return None if why is None else f"the bed's soft preparation (t_c = {prepare_contact_time(config):g} cs): {why}"
 
 
 def warnings(config) -> list[str]:
@@ -132,13 +125,11 @@ def prepare(config, shaken, dt: float, prepared_dir: Path | None = None, progres
     a polydisperse bed keeps them, a few 10⁻⁴ d0); the grains start at rest."""
     import numpy as np
 
-    from vibrobed.config.budget import steps_per_period as run_steps_per_period
     from vibrobed.engines.base import Prepared
     from vibrobed.engines.event.preparation import separate
     from vibrobed.engines.soft import kind as soft
 
-    soft_config = config.replace(engine="soft", contact_time=prepare_contact_time(config))
-    bed = soft.prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
+    bed = soft.soft_bed(config, prepare_contact_time(config), shaken, prepared_dir, progress)
     pos = bed.rest_positions
     if config.diameter_spread == 0.0:
         pos = separate(pos, config.diameter, config.box_width)

@@ -68,6 +68,26 @@ def log_seconds(config, log_prep_steps: float, log_shake_steps: float, log_step_
     return logadd(log_prep_steps, log_shake_steps) + log_step_seconds
 
 
+def preparation_refusal(config, contact_time: float) -> str | None:
+    """Why this engine could not prepare the bed of ``config`` at ``contact_time`` [cs] (one line), or None: the check
+    of :func:`check` at that t_c, for an engine that starts from the soft engine's bed."""
+    from types import SimpleNamespace
+
+    from vibrobed.engines.soft.stability import refusal
+
+    why = refusal(SimpleNamespace(**{**config.to_dict(), "contact_time": contact_time}))
+    return None if why is None else f"the bed's soft preparation (t_c = {contact_time:g} cs): {why}"
+
+
+def soft_bed(config, contact_time: float, shaken, prepared_dir: Path | None = None, progress=None):
+    """The soft engine's settled bed of ``config`` at ``contact_time`` [cs] (:func:`prepare` at its own step), for an
+    engine that starts from it; shared through ``prepared_dir`` with the soft runs at that t_c."""
+    from vibrobed.config.budget import steps_per_period as run_steps_per_period
+
+    soft_config = config.replace(engine="soft", contact_time=contact_time)
+    return prepare(soft_config, shaken, shaken.period / run_steps_per_period(soft_config), prepared_dir, progress)
+
+
 def create(config, positions, container, dt: float):
     """A :class:`~vibrobed.engines.soft.simulation.Simulation` of ``config`` at rest at ``positions``."""
     from vibrobed.engines.soft.preparation import simulation_of
