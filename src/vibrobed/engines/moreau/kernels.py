@@ -3,7 +3,8 @@
 One step of length h from t = step·h (the container frame: the walls at rest, the uniform acceleration
 a(t) = −g + A0 ω² sin ω t; docs/moreau-engine.md):
 
-1. the midpoint q_m = q + (h/2) v⁻; the contacts are the pairs and walls whose gap at q_m is ≤ 0;
+1. the midpoint q_m = q + (h/2) v⁻; the contacts are the pairs and walls whose gap at q_m is ≤ v_rest h (a slow
+   approach to a small gap may close it by the step's end, not more; a fast one waits for a midpoint in contact);
 2. each contact's targets from the velocities v⁻ at the step's start: an impact (approach u_n⁻ < −v_rest)
    leaves with u_n⁺ = −ε u_n⁻ and, where it sticks, u_t⁺ = −b u_t⁻ (b: β0 of a Coulomb partner, minus the
    viscous factor of a partner without μ); a slower contact lasts: u_n⁺ = 0, u_t⁺ = 0; a contact that pressed
@@ -346,9 +347,9 @@ def run_steps(x, v, w, rad, invm, invi, par, step0, n_steps, obs, keep_keys, kee
         obs[2] += sv2 / n
         obs[3] += (svx / n) ** 2 + (svz / n) ** 2
         report[R_STEPS] += 1
-        walls = 0
-        for c in range(k):
-            if cj[c] < 0:
-                walls += 1
-        report[R_CONTACTS] = k - walls
-        report[R_WALLS] = walls
+    walls = 0  # the contacts of the last step
+    for c in range(n_keep[0]):
+        if cj[c] < 0:
+            walls += 1
+    report[R_CONTACTS] = n_keep[0] - walls
+    report[R_WALLS] = walls
