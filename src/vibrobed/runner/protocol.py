@@ -28,6 +28,7 @@ state goes into checkpoints unread, and its diagnostics into the summary.
 from __future__ import annotations
 
 import math
+import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -50,6 +51,7 @@ from vibrobed.runner.observables import FluxField, block_sums, detachment_ratio
 from vibrobed.runner.results import Result, RunRecord
 
 CONFIG_FILE = "config.toml"
+OWN_BED_DIR = "preparation"  # a run's own settled bed and its preparation's checkpoint, while it runs
 AUTO_CHECKPOINT_SECONDS = 60.0
 N_BLOCKS = 6
 
@@ -235,7 +237,10 @@ def run(
     (``config.toml``) first, a checkpoint while it runs, the result (``result.nc``,
     ``summary.json``) at the end, when the checkpoint is removed; with ``resume`` the
     run continues from the checkpoint. With ``prepared_dir`` settled beds are shared between
-    runs that differ only in vibration or measurement (as the points of a sweep over α).
+    runs that differ only in vibration or measurement (as the points of a sweep over α); a bed in
+    preparation keeps its own checkpoint there, so a preparation stopped part of the way goes on from
+    it. Without ``prepared_dir``, a run with ``run_dir`` keeps its bed in ``run_dir/preparation``
+    until it has finished.
     """
     t_start = time.perf_counter()
     runner = Runner(config, progress)
@@ -244,11 +249,12 @@ def run(
         rd.mkdir(parents=True, exist_ok=True)
         atomic_write_text(rd / CONFIG_FILE, to_toml(config))
     ckpt = rd / CHECKPOINT if rd is not None else None
+    own_bed = rd / OWN_BED_DIR if rd is not None and prepared_dir is None else None
     try:
         if resume and ckpt is not None and ckpt.exists():
             runner.restore(ckpt)
         else:
-            runner.prepare(Path(prepared_dir) if prepared_dir is not None else None)
+            runner.prepare(Path(prepared_dir) if prepared_dir is not None else own_bed)
         last_ckpt = time.perf_counter()
         while not runner.done():
             runner.advance_period()
@@ -270,4 +276,6 @@ def run(
     if rd is not None:
         result.save(rd)
         ckpt.unlink(missing_ok=True)
+        if own_bed is not None:
+            shutil.rmtree(own_bed, ignore_errors=True)
     return result

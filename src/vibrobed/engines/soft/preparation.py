@@ -5,7 +5,7 @@ overlap (seeded), let them come to rest in the still container, tap the bed for
 ``compaction_taps`` periods at ``compaction_alpha`` and let it come to rest again, so that
 the rest state is reasonably dense; h_cm0 is then its centre-of-mass height. With a
 ``prepared_dir`` the settled bed of an identical preparation is reused (it does not depend
-on the vibration or the measurement).
+on the vibration or the measurement), and a preparation in progress keeps a checkpoint there.
 """
 
 from __future__ import annotations
@@ -95,17 +95,21 @@ def come_to_rest(
     check_every: float = 1.0,
     tolerance: float = 1e-8,
     progress: Callable[[float, float], None] | None = None,
+    start: float | None = None,
+    calm: int = 0,
+    on_check: Callable[[int], None] | None = None,
 ) -> tuple[bool, float]:
     """Let the grains fall and come to rest in the still container.
 
     Rest means the kinetic energy per grain has dropped below
     ``tolerance · m0 g d0`` at two successive checks ``check_every`` [cs] apart.
-    Returns (settled, time taken [cs]).
+    Returns (settled, time taken [cs]). To go on with a rest begun earlier, pass the clock
+    ``start`` [cs] at which it began and the ``calm`` checks it had counted; ``on_check(calm)``
+    is called after each check that does not end the rest.
     """
     scale = tolerance * max(sim.gravity, 1e-300) * sim.diameter * sim.n
     chunk = max(1, int(round(check_every / sim.dt)))
-    t0 = sim.time
-    calm = 0
+    t0 = sim.time if start is None else start
     while sim.time - t0 < max_time:
         sim.advance(chunk)
         if progress is not None:
@@ -116,6 +120,8 @@ def come_to_rest(
                 return True, sim.time - t0
         else:
             calm = 0
+        if on_check is not None:
+            on_check(calm)
     return False, sim.time - t0
 
 
@@ -140,19 +146,97 @@ def simulation_of(config, positions, container: Container, dt: float) -> Simulat
     )
 
 
+class _Stages:
+    """The preparation's progress through its stages (0: first rest, 1: taps, 2: rest again), kept in
+    ``partial`` (``<key>.partial.npz`` beside the settled beds) about once a minute of wall time, at a check
+    of a rest or between two stages, so that a preparation stopped part of the way goes on from there
+    bit-identically; removed when the bed is stored. The taps are not cut: the kernels' steps at the ends of
+    a chunk round apart from those inside one, so a chunk cut anew would change the bed."""
+
+    def __init__(self, sim: Simulation, partial: Path | None):
+        self.sim, self.partial = sim, partial
+        self.stage, self.calm, self.settled, self.settle_time, self.tap_time = 0, 0, True, 0.0, 0.0
+        self.seconds = 0.0
+        self.t0 = self.last = time.perf_counter()
+
+    def restore(self, still: Container) -> None:
+        """Go on from ``partial``, if one was kept: the bed's state in the stage it had reached (kept in the still
+        box: during a rest, or between the first rest and the taps, which set their own box and clock)."""
+        if self.partial is None or not self.partial.exists():
+            return
+        with np.load(self.partial, allow_pickle=False) as z:
+            state = {k: z[k] for k in z.files if k not in _STAGE_KEYS}
+            state["step"], state["dt"] = int(state["step"]), float(state["dt"])
+            self.stage, self.calm = int(z["stage"]), int(z["calm"])
+            self.settled, self.settle_time, self.seconds = bool(z["settled"]), float(z["settle_time"]), float(z["seconds"])
+            self.tap_time = float(z["tap_time"])
+        self.sim.set_container(still, step=0)
+        self.sim.set_state(state)
+
+    def keep(self, calm: int = 0) -> None:
+        """Write the bed's state and this stage's progress, if a minute has passed since the last write."""
+        now = time.perf_counter()
+        if self.partial is None or now - self.last < PARTIAL_SECONDS:
+            return
+        self.last = now
+        arrays = {k: np.asarray(v) for k, v in self.sim.get_state().items()}
+        arrays.update(stage=np.int64(self.stage), calm=np.int64(calm), settled=np.bool_(self.settled),
+                      settle_time=np.float64(self.settle_time), tap_time=np.float64(self.tap_time),
+                      seconds=np.float64(self.elapsed()))
+        atomic_savez(self.partial, arrays)
+
+    def elapsed(self) -> float:
+        """Wall time spent on this preparation [s], over every process that worked on it."""
+        return self.seconds + time.perf_counter() - self.t0
+
+    def done(self) -> None:
+        if self.partial is not None:
+            self.partial.unlink(missing_ok=True)
+
+
+PARTIAL_SECONDS = 60.0  # wall time between two checkpoints of a preparation in progress [s]
+_STAGE_KEYS = ("stage", "calm", "settled", "settle_time", "tap_time", "seconds")
+
+
+def _settle_and_tap(sim: Simulation, c, width: float, stages: _Stages, cb) -> tuple[bool, float]:
+    """Rest, compaction taps and rest again (each stage entered where ``stages`` left it); (settled, time [cs])."""
+    still = Container(width)
+    tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity) if c.compaction_taps else None
+    stages.restore(still)
+    if stages.stage == 0:
+        stages.settled, stages.settle_time = come_to_rest(
+            sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb, start=0.0, calm=stages.calm,
+            on_check=stages.keep)
+        stages.stage = 1
+        stages.keep()  # the first rest done
+    if not c.compaction_taps:
+        return stages.settled, stages.settle_time
+    if stages.stage == 1:  # the taps go in one piece: chunks of other lengths would round otherwise
+        stages.tap_time = compact(sim, tap, c.compaction_taps)
+        sim.set_container(still, step=0)
+        stages.stage, stages.calm = 2, 0
+        stages.keep()  # the taps done
+    again, t_again = come_to_rest(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb, start=0.0,
+                                  calm=stages.calm, on_check=stages.keep)
+    return stages.settled and again, stages.settle_time + (stages.tap_time + t_again)
+
+
 def prepare_bed(config, shaken: Container, dt: float, prepared_dir: Path | None = None,
                 progress: Callable[[str, float, float], None] | None = None) -> Prepared:
     """The settled bed of ``config`` in the soft engine, ready to shake in ``shaken`` at step ``dt`` [cs].
 
     Placement and rest at dt = t_c/dt_fraction; with ``prepared_dir``, the settled state of an
-    identical preparation is read from (or stored in) ``prepared_dir/<preparation_key>.npz``.
-    ``progress("settle", t, t_max)`` is called while the grains come to rest."""
+    identical preparation is read from (or stored in) ``prepared_dir/<preparation_key>.npz``, and a
+    preparation in progress keeps a checkpoint there (``<preparation_key>.partial.npz``) from which
+    a stopped one goes on bit-identically. ``progress("settle", t, t_max)`` is called while the
+    grains come to rest."""
     c = config
     width = c.box_width
     pos = place_grains(c.n_grains, width, c.diameter * (1.0 + c.diameter_spread), c.seed)
     sim = simulation_of(c, pos, Container(width), c.contact_time / c.dt_fraction)
-    t0 = time.perf_counter()
-    cache = Path(prepared_dir) / f"{preparation_key(c)}.npz" if prepared_dir is not None else None
+    key = preparation_key(c)
+    cache = Path(prepared_dir) / f"{key}.npz" if prepared_dir is not None else None
+    stages = _Stages(sim, Path(prepared_dir) / f"{key}.partial.npz" if prepared_dir is not None else None)
     if cache is not None and cache.exists():
         with np.load(cache, allow_pickle=False) as z:
             state = {"g": z["g"], "step": int(z["step"]), "dt": float(z["dt"]), "obs": np.zeros(4)}
@@ -162,14 +246,7 @@ def prepare_bed(config, shaken: Container, dt: float, prepared_dir: Path | None 
             settled, settle_time = bool(z["settled"]), float(z["settle_time"])
     else:
         cb = None if progress is None else (lambda t, tmax: progress("settle", t, tmax))
-        settled, settle_time = come_to_rest(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
-        if c.compaction_taps:
-            tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity)
-            t_tap = compact(sim, tap, c.compaction_taps)
-            sim.set_container(Container(width), step=0)
-            again, t_again = come_to_rest(sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb)
-            settled = settled and again
-            settle_time += t_tap + t_again
+        settled, settle_time = _settle_and_tap(sim, c, width, stages, cb)
         if cache is not None:
             st = sim.get_state()
             arrays = {"g": st["g"], "step": np.int64(st["step"]), "dt": np.float64(st["dt"]),
@@ -177,7 +254,8 @@ def prepare_bed(config, shaken: Container, dt: float, prepared_dir: Path | None 
             if sim.has_history:  # carried into the shaking phase by grain pair, as without the cache
                 arrays.update({k: st[k] for k in LIST_STATE})
             atomic_savez(cache, arrays)
-    settle_seconds = time.perf_counter() - t0
+            stages.done()
+    settle_seconds = stages.elapsed()
     h_cm0 = sim.mean_height()
     rest = sim.positions
     sim.set_dt(dt)
