@@ -3,7 +3,7 @@
     python -m benchmarks.speed.bench_event speed [--periods 4 --transient 1 --seeds 3 --prep DIR
         --rough --soft-dt-fraction 200]
     python -m benchmarks.speed.bench_event scale [--grains 100,1000,10000 --periods 3 --transient 1 --prep DIR
-        --tcs 0.001 --alphas 2 --hard-preparation]
+        --tcs 0.001 --alphas 2 --seeds K --hard-preparation]
 
 ``speed``: wall time per period of the shaking (preparation excluded) and events/s, soft against event at
 t_c = 0.01, 0.00316, 0.001 cs, and the event engine alone at 0.0001 and 0.00001 cs (α = 2, seeds 0..k-1; the
@@ -14,10 +14,12 @@ one at dt = t_c/``--soft-dt-fraction`` (200: the step that resolves the side wal
 experiment ``models``).
 
 ``scale``: the event engine at N = 100, 1000, 10⁴ with the paper's bed depth (N/100 · 13 d0 wide, about 7.7
-layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0: the wall time of the preparation (the soft
+layers), α = 2, t_c = 0.001 cs (or ``--alphas``, ``--tcs``), seed 0 (or seeds 0..K-1): the wall time of the preparation (the soft
 bed's settling at 0.01 cs and its separation into hard disks, timed on its own), and of the shaking per period,
 collisions per period, events/s and µs per collision (O(log N) per event: the heap; the cells keep every search
-local). ``--hard-preparation``: the event engine's own preparation instead (its time in the settling column).
+local); with two t_c or more, the growth of the wall time per period from the largest to the smallest, per
+seed and its median. ``--hard-preparation``: the event engine's own preparation instead (its time in the settling
+column).
 
 Whether the two engines agree: ``benchmarks.studies.soft_vs_event``; the engine: ``docs/event-engine.md``.
 """
@@ -66,16 +68,19 @@ def scale(a) -> None:
     ns = tuple(int(x) for x in a.grains.split(","))
     tcs = tuple(float(x) for x in a.tcs.split(","))
     alphas = tuple(float(x) for x in a.alphas.split(","))
-    print(f"event engine against N (seed 0, width N/100 * 13 d0, {a.transient} + {a.periods} periods)")
-    print(f"{'N':>7} {'width':>6} {'alpha':>5} {'t_c':>7} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
+    seeds = tuple(range(a.seeds)) if a.seeds_given else (0,)
+    seed_text = "seed 0" if seeds == (0,) else f"seeds 0-{seeds[-1]}"
+    print(f"event engine against N ({seed_text}, width N/100 * 13 d0, {a.transient} + {a.periods} periods)")
+    print(f"{'N':>7} {'width':>6} {'alpha':>5} {'t_c':>7} {'seed':>4} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
           f"{'events/s':>9} {'us/collision':>12} {'rest share':>10}", flush=True)
     warm = Runner(RunConfig(engine="event", contact_time=0.001, n_grains=30, width=6.0, periods=1, transient=0,
                             settle_time=50.0, compaction_taps=2))
     warm.prepare()
     warm.advance_period()  # the kernels compiled (or loaded from numba's cache) before any timing
     with prepared_dir(a.prep) as prep:
-        for n, al, tc in ((n, al, tc) for n in ns for al in alphas for tc in tcs):
-            c = RunConfig(engine="event", contact_time=tc, n_grains=n, width=13.0 * n / 100, alpha=al, seed=0,
+        per_period = {}
+        for n, al, seed, tc in ((n, al, seed, tc) for n in ns for al in alphas for seed in seeds for tc in tcs):
+            c = RunConfig(engine="event", contact_time=tc, n_grains=n, width=13.0 * n / 100, alpha=al, seed=seed,
                           periods=a.periods, transient=a.transient,
                           event_preparation="hard" if a.hard_preparation else "soft")
             r = Runner(c)
@@ -99,9 +104,16 @@ def scale(a) -> None:
             wall = time.perf_counter() - t0
             per = a.periods + a.transient
             nev = r.sim.collisions - ev0
-            print(f"{n:>7} {c.width:>6g} {al:>5g} {tc:>7g} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
+            per_period[n, al, seed, tc] = wall / per
+            print(f"{n:>7} {c.width:>6g} {al:>5g} {tc:>7g} {seed:>4} {settle:>9.3g} {t_sep:>10.3g} {wall / per:>9.4g} {nev / per:>18.4g} "
                   f"{nev / wall:>9.3g} {1e6 * wall / nev:>12.3g} {r.sim.rests / max(1, r.sim.collisions):>10.3f}",
                   flush=True)
+    if len(tcs) > 1:
+        lo, hi = max(tcs), min(tcs)
+        print(f"growth of the shaking's wall time per period from t_c = {lo:g} to {hi:g} cs (per seed; median)")
+        for n, al in ((n, al) for n in ns for al in alphas):
+            g = [per_period[n, al, s, hi] / per_period[n, al, s, lo] for s in seeds]
+            print(f"  N = {n}, alpha = {al:g}: " + ", ".join(f"x{x:.2f}" for x in g) + f"; median x{np.median(g):.2f}")
 
 
 # per mode: the function, and its defaults of periods, transient periods, contact times and accelerations
@@ -117,7 +129,7 @@ def main(argv=None) -> None:
     p.add_argument("--grains", default="100,1000,10000", help="scale: numbers of grains")
     p.add_argument("--periods", type=int, default=None)
     p.add_argument("--transient", type=int, default=None)
-    p.add_argument("--seeds", type=int, default=3, help="speed: seeds 0..k-1")
+    p.add_argument("--seeds", type=int, default=None, help="seeds 0..k-1 (speed: default 3; scale: default seed 0 alone)")
     p.add_argument("--tcs", default=None, help="scale: contact times [cs] (default 0.001)")
     p.add_argument("--alphas", default=None, help="scale: accelerations (default 2)")
     p.add_argument("--rough", action="store_true", help="speed: pair and wall friction mu = 0.5 with rotation")
@@ -125,7 +137,11 @@ def main(argv=None) -> None:
     p.add_argument("--hard-preparation", action="store_true",
                    help="scale: the event engine prepares its own bed (event_preparation = hard)")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
-    run_mode(MODES, p.parse_args(argv))
+    a = p.parse_args(argv)
+    a.seeds_given = a.seeds is not None
+    if a.seeds is None:
+        a.seeds = 3
+    run_mode(MODES, a)
 
 
 if __name__ == "__main__":
