@@ -244,6 +244,7 @@ def prepare_bed(config, shaken: Container, dt: float, prepared_dir: Path | None 
                 state.update({k: z[k] for k in LIST_STATE})
             sim.set_state(state)
             settled, settle_time = bool(z["settled"]), float(z["settle_time"])
+        stages.done()  # a checkpoint left by a preparation stopped after it had stored the bed
     else:
         cb = None if progress is None else (lambda t, tmax: progress("settle", t, tmax))
         settled, settle_time = _settle_and_tap(sim, c, width, stages, cb)
