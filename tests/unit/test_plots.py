@@ -143,6 +143,9 @@ def test_plot_sweep_guesses_the_figure_from_the_grid(tiny):
         "sweep": SweepSpec("c", {**{k: v for k, v in base.items() if k != "alpha"}, "contact_time": 0.222},
                            {"alpha": [1.0, 2.0]}, (0,)),
     }
+    # a grid whose first dim is labels (variants), as the experiment wall-friction-event: drawn against alpha
+    labelled = SweepSpec("e", {**{k: v for k, v in base.items() if k != "alpha"}, "contact_time": 0.222},
+                         {"alpha": [1.0, 2.0]}, (0,), variants={"eps 0.9": {}, "eps 0.8": {"restitution": 0.8}})
     computed = []
     for expected, spec in cases.items():
         d = tiny / f"guess_{spec.name}"
@@ -150,6 +153,13 @@ def test_plot_sweep_guesses_the_figure_from_the_grid(tiny):
         assert computed == []  # every point is already in the shared runs
         png, _ = plots.plot_sweep(d)
         assert png.name == f"{expected}.png" and png.stat().st_size > 10_000
+    d = tiny / "guess_e"
+    run_sweep(labelled, d, runs_dir=tiny / "runs", progress=False)
+    png, _ = plots.plot_sweep(d)
+    assert png.name == "sweep.png" and png.stat().st_size > 10_000
+    ax = plots.overview(d)
+    assert ax.get_xlabel() == "alpha" and [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "variant = eps 0.9", "variant = eps 0.8"]
 
 
 def test_mobile_fractions_by_region():

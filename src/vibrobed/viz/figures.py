@@ -408,7 +408,8 @@ def walls(source, axes=None):
 
 # -- any other grid -----------------------------------------------------------------
 def overview(source, ax=None, var: str = "J"):
-    """``var`` versus the first grid dim, one curve per value of the second (others at their first value)."""
+    """``var`` versus the first numeric grid dim, one curve per value of the next dim (the others at their first
+    value); a grid of labels alone (variants) is drawn at evenly spaced, labelled positions."""
     data = load(source)
     ax = ax_or_new(ax)
     dims = data.grid_dims
@@ -416,15 +417,22 @@ def overview(source, ax=None, var: str = "J"):
     if not dims:
         errorbar_with_seeds(ax, [0.0], da.expand_dims(point=[0]), marker="o", color="C0", label=var)
         return ax
-    da = da.isel({d: 0 for d in dims[2:]})
-    xdim = dims[0]
-    xs = np.asarray(da[xdim].values, dtype=float)
-    curves = da[dims[1]].values.tolist() if len(dims) > 1 else [None]
+    numeric = [d for d in dims if np.issubdtype(da[d].dtype, np.number)]
+    xdim = numeric[0] if numeric else dims[0]
+    rest = [d for d in dims if d != xdim]
+    da = da.isel({d: 0 for d in rest[1:]})
+    if numeric:
+        xs = np.asarray(da[xdim].values, dtype=float)
+    else:
+        xs = np.arange(da[xdim].size, dtype=float)
+        ax.set_xticks(xs, [str(v) for v in da[xdim].values.tolist()])
+    curves = da[rest[0]].values.tolist() if rest else [None]
     for i, c in enumerate(curves):
-        one = da if c is None else da.sel({dims[1]: c})
-        errorbar_with_seeds(ax, xs, one, marker=OTHER_MARKERS[i % len(OTHER_MARKERS)], color=f"C{i}",
-                             label="" if c is None else f"{dims[1]} = {c:g}")
-    if len(xs) > 2 and (xs > 0).all() and xs.max() / xs.min() > 20:
+        one = da if c is None else da.sel({rest[0]: c})
+        text = "" if c is None else f"{rest[0]} = {c:g}" if isinstance(c, int | float) else f"{rest[0]} = {c}"
+        errorbar_with_seeds(ax, xs, one, marker=OTHER_MARKERS[i % len(OTHER_MARKERS)], color=f"C{i}", label=text)
+    finite = xs[np.isfinite(xs)]
+    if numeric and len(finite) > 2 and (finite > 0).all() and finite.max() / finite.min() > 20:
         ax.set_xscale("log")
     ax.set_xlabel(xdim)
     ax.set_ylabel(var)
