@@ -39,19 +39,20 @@ from vibrobed.runner.protocol import Runner
 
 
 def speed(a) -> None:
+    seeds = a.seeds or 3
     rough = {"friction_coefficient": 0.5, "rotation": True} if a.rough else {}
     soft_extra = {**rough, "dt_fraction": a.soft_dt_fraction} if a.rough else {}
     what = f"rough disks mu = mu_w = 0.5 with rotation, soft at dt = t_c/{a.soft_dt_fraction:g}" if a.rough else "the paper's model"
     print(f"wall time per period of the shaking ({what}; alpha = 2, {a.transient} + {a.periods} periods, N = 100; "
-          f"median over seeds 0..{a.seeds - 1})")
+          f"median over seeds 0..{seeds - 1})")
     print(f"{'t_c':>8} {'soft s/period':>14} {'event s/period':>15} {'soft/event':>11} {'events/period':>14} "
           f"{'events/s':>10} {'TC share':>9} {'rest share':>10}")
     per = a.periods + a.transient
     with prepared_dir(a.prep) as prep:
         for tc in (0.01, 0.00316, 0.001, 0.0001, 0.00001):
-            soft = ([run_summary("soft", tc, 2.0, sd, a.periods, a.transient, prep, soft_extra) for sd in range(a.seeds)]
+            soft = ([run_summary("soft", tc, 2.0, sd, a.periods, a.transient, prep, soft_extra) for sd in range(seeds)]
                     if tc >= 0.001 else [])
-            ev = [run_summary("event", tc, 2.0, sd, a.periods, a.transient, prep, rough) for sd in range(a.seeds)]
+            ev = [run_summary("event", tc, 2.0, sd, a.periods, a.transient, prep, rough) for sd in range(seeds)]
             t_ev = float(np.median([r.seconds_per_period for r in ev]))
             n_ev = float(np.median([r.events / per for r in ev]))
             rate = float(np.median([r.events / per / r.seconds_per_period for r in ev]))
@@ -68,7 +69,7 @@ def scale(a) -> None:
     ns = tuple(int(x) for x in a.grains.split(","))
     tcs = tuple(float(x) for x in a.tcs.split(","))
     alphas = tuple(float(x) for x in a.alphas.split(","))
-    seeds = tuple(range(a.seeds)) if a.seeds_given else (0,)
+    seeds = tuple(range(a.seeds or 1))
     seed_text = "seed 0" if seeds == (0,) else f"seeds 0-{seeds[-1]}"
     print(f"event engine against N ({seed_text}, width N/100 * 13 d0, {a.transient} + {a.periods} periods)")
     print(f"{'N':>7} {'width':>6} {'alpha':>5} {'t_c':>7} {'seed':>4} {'settle s':>9} {'separate s':>10} {'s/period':>9} {'collisions/period':>18} "
@@ -137,11 +138,7 @@ def main(argv=None) -> None:
     p.add_argument("--hard-preparation", action="store_true",
                    help="scale: the event engine prepares its own bed (event_preparation = hard)")
     p.add_argument("--prep", default=None, help="directory for the prepared beds (kept; default: a temporary one)")
-    a = p.parse_args(argv)
-    a.seeds_given = a.seeds is not None
-    if a.seeds is None:
-        a.seeds = 3
-    run_mode(MODES, a)
+    run_mode(MODES, p.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -166,7 +166,6 @@ class _Stages:
             return
         with np.load(self.partial, allow_pickle=False) as z:
             state = {k: z[k] for k in z.files if k not in _STAGE_KEYS}
-            state["step"], state["dt"] = int(state["step"]), float(state["dt"])
             self.stage, self.calm = int(z["stage"]), int(z["calm"])
             self.settled, self.settle_time, self.seconds = bool(z["settled"]), float(z["settle_time"]), float(z["seconds"])
             self.tap_time = float(z["tap_time"])
@@ -201,17 +200,17 @@ _STAGE_KEYS = ("stage", "calm", "settled", "settle_time", "tap_time", "seconds")
 def _settle_and_tap(sim: Simulation, c, width: float, stages: _Stages, cb) -> tuple[bool, float]:
     """Rest, compaction taps and rest again (each stage entered where ``stages`` left it); (settled, time [cs])."""
     still = Container(width)
-    tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity) if c.compaction_taps else None
     stages.restore(still)
     if stages.stage == 0:
         stages.settled, stages.settle_time = come_to_rest(
             sim, max_time=c.settle_time, tolerance=c.settle_tolerance, progress=cb, start=0.0, calm=stages.calm,
             on_check=stages.keep)
+        if not c.compaction_taps:
+            return stages.settled, stages.settle_time
         stages.stage = 1
-        stages.keep()  # the first rest done
-    if not c.compaction_taps:
-        return stages.settled, stages.settle_time
+        stages.keep()  # the first rest done, the taps next
     if stages.stage == 1:  # the taps go in one piece: chunks of other lengths would round otherwise
+        tap = Container.from_alpha(width, c.amplitude, c.compaction_alpha, c.gravity)
         stages.tap_time = compact(sim, tap, c.compaction_taps)
         sim.set_container(still, step=0)
         stages.stage, stages.calm = 2, 0
