@@ -80,3 +80,24 @@ def test_failing_point_is_recorded_and_does_not_stop_the_sweep(tmp_path):
     # the failed point is retried on the next run and fails the same way, the good one is kept
     again = run_sweep(spec, tmp_path, workers=1, progress=False)
     assert list(again["status"].values.ravel()) == ["ok", "failed"]
+
+
+def test_a_run_finished_by_another_sweep_is_read_not_run_again(tmp_path, monkeypatch):
+    """Two sweeps sharing one runs directory: a point queued by one and finished by the other meanwhile is
+    read from its directory (same summary, files untouched), not computed a second time."""
+    import vibrobed.runner.protocol as protocol
+    from vibrobed.study.sweep import run_dir_for, run_point
+
+    cfg = next(iter(SPEC.points()))[1]
+    runs = tmp_path / "runs"
+    d = run_dir_for(runs, cfg)
+    first = run_point(cfg.to_json(), str(d))  # the other sweep's run
+    stamps = {f.name: f.stat().st_mtime_ns for f in d.iterdir()}
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("a finished run was computed again")
+
+    monkeypatch.setattr(protocol, "run", no_run)
+    again = run_point(cfg.to_json(), str(d))
+    assert again == json.loads(json.dumps(first))
+    assert {f.name: f.stat().st_mtime_ns for f in d.iterdir()} == stamps

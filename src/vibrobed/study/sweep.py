@@ -169,11 +169,14 @@ def read_grid_file(path: str | Path) -> SweepSpec:
 def run_point(config_json: str, run_dir: str) -> dict[str, Any]:
     """Run one point into ``run_dir`` (top level, so process pools and Dask can ship it).
 
-    Returns the summary, or {"error": message} after writing ``error.json``.
+    Returns the summary, or {"error": message} after writing ``error.json``. A run another process finished
+    since the point was queued (two sweeps sharing one runs directory) is read, not run again.
     """
     from vibrobed.runner.protocol import run
 
     d = Path(run_dir)
+    if is_finished(d):
+        return json.loads((d / SUMMARY_FILE).read_text())
     config = from_mapping(json.loads(config_json))
     (d / ERROR_FILE).unlink(missing_ok=True)
     try:
