@@ -101,3 +101,36 @@ def test_a_run_finished_by_another_sweep_is_read_not_run_again(tmp_path, monkeyp
     again = run_point(cfg.to_json(), str(d))
     assert again == json.loads(json.dumps(first))
     assert {f.name: f.stat().st_mtime_ns for f in d.iterdir()} == stamps
+
+
+def test_a_point_another_process_is_running_is_waited_for_not_started_twice(tmp_path):
+    """Two sweeps coming to the same unfinished point at once: the second waits on the point's lock while the
+    first holds it, then reads the run the first finished. (Without the lock it starts the run a second time
+    and returns its own summary, not the marked one written here.)"""
+    import threading
+
+    from vibrobed.runner.results import RESULT_FILE, SUMMARY_FILE, atomic_write_text
+    from vibrobed.study.sweep import run_dir_for, run_lock, run_point
+
+    cfg = next(iter(SPEC.points()))[1]
+    d = run_dir_for(tmp_path / "runs", cfg)
+    held = threading.Event()
+    marked = {"marked": "finished by the other sweep"}
+
+    def other_sweep():
+        with run_lock(d):
+            held.set()
+            time.sleep(0.5)  # the point "runs" while this process holds its lock
+            atomic_write_text(d / RESULT_FILE, "")
+            atomic_write_text(d / SUMMARY_FILE, json.dumps(marked) + "\n")
+
+    other = threading.Thread(target=other_sweep)
+    other.start()
+    assert held.wait(10)
+    started = time.perf_counter()
+    summary = run_point(cfg.to_json(), str(d))
+    waited = time.perf_counter() - started
+    other.join()
+    assert summary == marked
+    assert waited > 0.1  # it waited on the lock (the holder kept it 0.5 s)
+    assert sorted(f.name for f in d.iterdir()) == sorted([".lock", RESULT_FILE, SUMMARY_FILE])  # nothing computed

@@ -35,6 +35,7 @@ from vibrobed.runner.results import SUMMARY_FILE, atomic_write_text, is_finished
 
 SWEEP_FILE = "sweep.json"
 ERROR_FILE = "error.json"
+LOCK_FILE = ".lock"  # held while a point runs (run_lock)
 NOT_ASKED = "not asked"  # the status of a seed that a point's spec does not ask for (see SweepSpec.extra_seeds)
 PREPARED_DIR = "_prepared"  # settled beds shared by the runs of a runs directory
 NUMERIC_KEYS = (
@@ -169,22 +170,44 @@ def read_grid_file(path: str | Path) -> SweepSpec:
 def run_point(config_json: str, run_dir: str) -> dict[str, Any]:
     """Run one point into ``run_dir`` (top level, so process pools and Dask can ship it).
 
-    Returns the summary, or {"error": message} after writing ``error.json``. A run another process finished
-    since the point was queued (two sweeps sharing one runs directory) is read, not run again.
+    Returns the summary, or {"error": message} after writing ``error.json``. Two sweeps may share one runs
+    directory: the point is run under an exclusive lock on ``run_dir/.lock``, so a process that comes to a
+    point another one is running waits for it, and a run finished by another process since the point was
+    queued is read, not run again.
     """
     from vibrobed.runner.protocol import run
 
     d = Path(run_dir)
-    if is_finished(d):
-        return json.loads((d / SUMMARY_FILE).read_text())
-    config = from_mapping(json.loads(config_json))
-    (d / ERROR_FILE).unlink(missing_ok=True)
+    with run_lock(d):
+        if is_finished(d):
+            return json.loads((d / SUMMARY_FILE).read_text())
+        config = from_mapping(json.loads(config_json))
+        (d / ERROR_FILE).unlink(missing_ok=True)
+        try:
+            return run(config, run_dir=d, resume=True, prepared_dir=d.parent / PREPARED_DIR).summary
+        except Exception as exc:  # a failed point is recorded, not fatal to the sweep
+            msg = f"{type(exc).__name__}: {exc}"
+            atomic_write_text(d / ERROR_FILE, json.dumps({"error": msg}) + "\n")
+            return {"error": msg}
+
+
+@contextlib.contextmanager
+def run_lock(run_dir: Path) -> Iterator[None]:
+    """Hold an exclusive lock on ``run_dir/.lock`` (created with the directory), waiting while another process
+    holds it. The operating system releases it when its holder ends, killed or not, so a crash leaves no stale
+    lock. An advisory ``flock``: POSIX only; where ``fcntl`` is missing (Windows) the point runs unlocked."""
     try:
-        return run(config, run_dir=d, resume=True, prepared_dir=d.parent / PREPARED_DIR).summary
-    except Exception as exc:  # a failed point is recorded, not fatal to the sweep
-        msg = f"{type(exc).__name__}: {exc}"
-        atomic_write_text(d / ERROR_FILE, json.dumps({"error": msg}) + "\n")
-        return {"error": msg}
+        import fcntl
+    except ImportError:  # pragma: no cover - not POSIX
+        yield
+        return
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with open(run_dir / LOCK_FILE, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
 
 
 @contextlib.contextmanager
