@@ -176,7 +176,14 @@ def test_the_wall_friction_section_is_rebuilt_from_its_sweeps_alone(tmp_path, ca
     sweep(dies).to_netcdf(tmp_path / "wall-friction" / "sweep.nc")
     assert main(["reproduce", "--out", str(tmp_path), "--section", "wall-friction"]) == 0
     assert "**Answer (viscous pairs): yes.**" in (tmp_path / "REPORT.md").read_text()
-    assert main(["reproduce", "--out", str(tmp_path), "--section", "models"]) == 2
+    assert main(["reproduce", "--out", str(tmp_path), "--section", "fig4"]) == 2
+    # the contact models' section alone, the same way: without its sweep every model reads "not yet run"
+    models = "## Beyond the paper: other contact laws"
+    (tmp_path / "REPORT.md").write_text(f"# Report\n\n{models}\n\nstale\n\n{head}\n\nkept\n")
+    assert main(["reproduce", "--out", str(tmp_path), "--section", "models"]) == 0
+    md = (tmp_path / "REPORT.md").read_text()
+    assert "stale" not in md and md.count("| not yet run | not yet run |") == 5 and md.endswith(f"{head}\n\nkept\n")
+    assert "is not a point of this study" in md
     assert main(["reproduce", "--out", str(tmp_path / "none"), "--section", "wall-friction"]) == 2
     assert "no report" in capsys.readouterr().err
 

@@ -180,5 +180,5 @@ def add_parsers(sub) -> None:
     r.add_argument("--beyond", action="store_true",
                    help="also run the experiments beyond the paper (preparation, preparation-onsets, models)")
     r.add_argument("--section", default=None, metavar="NAME",
-                   help="only rebuild the report's section NAME (wall-friction) from its sweeps in DIR; no runs")
+                   help="only rebuild the report's section NAME (models, wall-friction) from its sweeps in DIR; no runs")
     r.set_defaults(func=cmd_reproduce)

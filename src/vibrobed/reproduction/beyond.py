@@ -124,13 +124,14 @@ def beyond_blocks(out: Path) -> list[tuple]:
                      "Ĵ²" if measure(sub) != PAPER_J else "the paper's J (runs of vibrobed 0.2, without block fields)"])
     b.append(("table", ["contact model", "claim 3: J falls with t_c", "claim 5: rise where σ ≈ 1, σ ≫ 1 at small t_c",
                         "seeds per point (least)", "judged on"], rows))
-    b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine): not yet run. The engine runs "
-                   "(`--engine event`) and agrees with the soft engine on J at four of six points with t_c ≤ 0.01 cs, "
-                   "but not on h_cm, v0 and σ: the paper's side walls hold the soft bed as it rises (their viscous "
-                   "tangential force grows as 1/t_c in a lasting contact, which hard disks do not have). Without the "
-                   "walls' tangential dashpot h_cm, v0 and σ close in as t_c falls and agree at t_c = 0.001 cs, "
-                   "except v0 at α = 2 (4 % high) (docs/event-engine.md). With the paper's walls the event engine "
-                   "is not the soft model's limit, so it is not a point of this study."))
+    b.append(("p", "The hard-disk limit t_c → 0 (the event-driven engine) is not a point of this study. With the "
+                   "paper's side walls it is not the soft model's limit: their viscous tangential force grows as 1/t_c "
+                   "in a lasting contact and holds the soft bed as it rises, which hard disks do not have "
+                   "(docs/event-engine.md, \"Where they part, and why\"). With Coulomb walls the soft bed comes to the "
+                   "hard disks as t_c falls: with μ = μ_w = 0.5 and rotation, at t_c = 0.0001 cs, it agrees with "
+                   "the event engine's rough disks on Ĵ², roll, h_cm, v0 and σ within the seed spread at α = 2 and 3 "
+                   "(docs/event-engine.md, \"Rough disks: soft against hard as t_c falls\"). The event engine's "
+                   "points at each finite μ_w are in \"Beyond the paper: wall friction against contact time\" below."))
     if ds is not None and (out / "models" / "models.png").exists():
         b.append(("img", "models/models.png", "J and σ versus t_c at α = 2 for the five contact models "
                                               "(mean ± s.e. over seeds; single seeds faint)."))

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from vibrobed.analysis.sweeps import REFINE, sweep_or_none
+from vibrobed.reproduction.beyond import beyond_blocks
 from vibrobed.reproduction.claims import evaluate
 from vibrobed.reproduction.render import render_html, render_markdown, splice_section
 from vibrobed.reproduction.sections import build_blocks, why_undecided
@@ -36,7 +37,7 @@ from vibrobed.reproduction.wall_friction import wall_friction_blocks
 
 META_FILE = "reproduce.json"
 # report sections that can be rebuilt from their own sweeps alone (refresh_section; `vibrobed reproduce --section`)
-SECTIONS = {"wall-friction": wall_friction_blocks}
+SECTIONS = {"models": beyond_blocks, "wall-friction": wall_friction_blocks}
 REFRESHABLE = tuple(SECTIONS)
 
 
