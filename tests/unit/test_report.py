@@ -356,7 +356,7 @@ def test_beyond_the_paper_section_judges_each_model_or_says_not_yet_run(tiny_rep
     for label in MODELS:  # the tiny reproduction ran every model: a verdict each, no "not yet run"
         row = next(line for line in md.splitlines() if line.startswith(f"| {label} |"))
         assert "not yet run" not in row and row.count("**") == 4
-    assert "The hard-disk limit t_c → 0 (the event-driven engine): not yet run." in md
+    assert "The hard-disk limit t_c → 0 (the event-driven engine) is not a point of this study." in md
     # without the models sweep, every row says so and holds no number
     blocks = beyond.beyond_blocks(tmp_path)
     rows = next(b for b in blocks if b[0] == "table")[2]
