@@ -38,6 +38,15 @@ def test_units_are_converted_once():
     assert c.gravity == pytest.approx(1.0)
 
 
+@pytest.mark.parametrize("value", ["a", "ms", "cs", " year", "inf cs"])
+def test_a_bare_unit_is_no_quantity(value):
+    """pint reads a unit name alone as one of it ("a": a year); a setting must give its number."""
+    with pytest.raises(ConfigError, match=r"^settle_time: cannot read .*\(a number and a unit"):
+        RunConfig(settle_time=value)
+    assert RunConfig(settle_time="2 s").settle_time == pytest.approx(200.0)
+    assert RunConfig(settle_time=".5e3 ms").settle_time == pytest.approx(50.0)
+
+
 def test_toml_roundtrip_and_default_file(tmp_path):
     c = RunConfig(contact_time=0.1, seed=7)
     p = tmp_path / "c.toml"

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -223,7 +224,10 @@ def _range_text(m) -> str:
 
 
 def _convert_units(name: str, value: str, unit: str) -> float:
-
+    """``value`` ("1.1 mm", "1e-4 s") in ``unit``'s engine unit. A number must lead: pint reads a bare unit name
+    as one of it ("a" is a year, "ms" a millisecond), which in a config file is a slip, not a setting."""
+    if not _LEADING_NUMBER.match(value):
+        raise ConfigError(f"{name}: cannot read {value!r} as a quantity in {unit} (a number and a unit, as '0.01 cs')")
     ureg = _registry()
     try:
         q = ureg.Quantity(value)
@@ -233,6 +237,7 @@ def _convert_units(name: str, value: str, unit: str) -> float:
 
 
 _REG = None
+_LEADING_NUMBER = re.compile(r"\s*[+-]?\.?\d")  # a quantity starts with its number
 
 
 def _registry():
