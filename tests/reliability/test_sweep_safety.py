@@ -110,7 +110,7 @@ def test_a_point_another_process_is_running_is_waited_for_not_started_twice(tmp_
     import threading
 
     from vibrobed.runner.results import RESULT_FILE, SUMMARY_FILE, atomic_write_text
-    from vibrobed.study.sweep import run_dir_for, run_lock, run_point
+    from vibrobed.study.sweep import LOCK_FILE, run_dir_for, run_lock, run_point
 
     cfg = next(iter(SPEC.points()))[1]
     d = run_dir_for(tmp_path / "runs", cfg)
@@ -130,4 +130,4 @@ def test_a_point_another_process_is_running_is_waited_for_not_started_twice(tmp_
     summary = run_point(cfg.to_json(), str(d))  # returns only once the holder has let go
     other.join()
     assert summary == marked
-    assert sorted(f.name for f in d.iterdir()) == sorted([".lock", RESULT_FILE, SUMMARY_FILE])  # nothing computed
+    assert sorted(f.name for f in d.iterdir()) == sorted([LOCK_FILE, RESULT_FILE, SUMMARY_FILE])  # nothing computed

@@ -223,6 +223,9 @@ def _range_text(m) -> str:
     return " and ".join(parts) if parts else "any finite value"
 
 
+_LEADING_NUMBER = re.compile(r"\s*[+-]?\.?\d")  # a quantity starts with its number
+
+
 def _convert_units(name: str, value: str, unit: str) -> float:
     """``value`` ("1.1 mm", "1e-4 s") in ``unit``'s engine unit. A number must lead: pint reads a bare unit name
     as one of it ("a" is a year, "ms" a millisecond), which in a config file is a slip, not a setting."""
@@ -237,7 +240,6 @@ def _convert_units(name: str, value: str, unit: str) -> float:
 
 
 _REG = None
-_LEADING_NUMBER = re.compile(r"\s*[+-]?\.?\d")  # a quantity starts with its number
 
 
 def _registry():
